@@ -1,0 +1,8 @@
+//! The knot data type of paper §4: the rope as a graph whose edges are uncrossed segments
+//! numbered from the standing end and whose vertices are crossings and the two ends.
+
+mod graph;
+mod rope_file;
+
+pub use graph::{Crossing, GraphError, KnotGraph, OverRule, Passage, RawCrossing, Segment, Vertex};
+pub use rope_file::{RopeFile, RopeFileError, load_rope_file, parse_rope_json};

@@ -1,0 +1,1 @@
+//! The arm: PUMA 560 kinematics, the VAL II serial line and its client.

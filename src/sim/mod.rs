@@ -1,0 +1,1 @@
+//! The simulated cell: rope physics, table, gripper, overhead camera renderer, controller.

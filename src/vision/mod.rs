@@ -1,0 +1,1 @@
+//! Vision (paper §4.2): from a camera image to the knot graph.
