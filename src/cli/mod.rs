@@ -1,1 +1,67 @@
-//! The `knotwork` command line.
+//! The `knotwork` command line: one subcommand per tool, each with `--help`, and `--json`
+//! where a machine reads the answer. Each subcommand lives in its own file here and returns
+//! `Result<(), CliError>`; `main` prints the error and sets the exit code.
+
+mod graph;
+
+use clap::{Parser, Subcommand};
+
+/// A workbench for programming a robot arm to tie knots in rope.
+#[derive(Parser, Debug)]
+#[command(name = "knotwork", version, about, long_about = None)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Build the knot graph of a rope file: segments, crossings, signed Gauss code.
+    Graph(graph::GraphArgs),
+}
+
+/// A failed command: the message to print and the exit code (1 = the input was rejected,
+/// 2 = usage or I/O).
+#[derive(Debug)]
+pub struct CliError {
+    pub message: String,
+    pub code: i32,
+}
+
+impl CliError {
+    pub fn rejected(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+            code: 1,
+        }
+    }
+    pub fn io(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+            code: 2,
+        }
+    }
+}
+
+/// Runs a parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Some(Command::Graph(a)) => graph::run(a),
+        None => {
+            use clap::CommandFactory;
+            Cli::command()
+                .print_help()
+                .map_err(|e| CliError::io(e.to_string()))?;
+            println!();
+            Ok(())
+        }
+    }
+}
+
+/// Prints a JSON value, pretty.
+pub(crate) fn print_json(v: &serde_json::Value) {
+    println!(
+        "{}",
+        serde_json::to_string_pretty(v).unwrap_or_else(|_| v.to_string())
+    );
+}
