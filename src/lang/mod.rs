@@ -1,2 +1,7 @@
-//! The knot-tying languages: the parametric language of paper §4.1 and the segment-level
-//! language of paper §6.
+//! The knot-tying languages: the parametric language of paper §4.1 and (later) the
+//! segment-level language of paper §6, with compiler-style diagnostics.
+
+pub mod diagnostic;
+pub mod parametric;
+
+pub use diagnostic::{Diagnostic, Diagnostics, Severity};
