@@ -2,6 +2,8 @@
 //! where a machine reads the answer. Each subcommand lives in its own file here and returns
 //! `Result<(), CliError>`; `main` prints the error and sets the exit code.
 
+mod bind;
+mod check;
 mod graph;
 
 use clap::{Parser, Subcommand};
@@ -18,6 +20,10 @@ pub struct Cli {
 pub enum Command {
     /// Build the knot graph of a rope file: segments, crossings, signed Gauss code.
     Graph(graph::GraphArgs),
+    /// Check a parametric program: exit 0 with a summary, or 1 with every diagnostic.
+    Check(check::CheckArgs),
+    /// Bind a parametric program to a static rope and print each command's geometry.
+    Bind(bind::BindArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -47,6 +53,8 @@ impl CliError {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Some(Command::Graph(a)) => graph::run(a),
+        Some(Command::Check(a)) => check::run(a),
+        Some(Command::Bind(a)) => bind::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()

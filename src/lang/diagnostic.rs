@@ -74,8 +74,17 @@ impl fmt::Display for Diagnostics {
             }
             write!(f, "{}", d.render(&self.path))?;
         }
-        let n = self.items.iter().filter(|d| d.severity == Severity::Error).count();
-        write!(f, "\n{}: {n} error{}", self.path, if n == 1 { "" } else { "s" })
+        let n = self
+            .items
+            .iter()
+            .filter(|d| d.severity == Severity::Error)
+            .count();
+        write!(
+            f,
+            "\n{}: {n} error{}",
+            self.path,
+            if n == 1 { "" } else { "s" }
+        )
     }
 }
 

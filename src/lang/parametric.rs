@@ -30,8 +30,11 @@ pub enum Direction {
 }
 
 impl Direction {
-    pub const ALL: [Direction; 3] =
-        [Direction::Clockwise, Direction::Counterclockwise, Direction::MinAngle];
+    pub const ALL: [Direction; 3] = [
+        Direction::Clockwise,
+        Direction::Counterclockwise,
+        Direction::MinAngle,
+    ];
 
     pub fn keyword(self) -> &'static str {
         match self {
@@ -110,19 +113,24 @@ impl Command {
                 segment: p.segment,
                 proportion: r3(p.proportion),
             }),
-            Command::Move { reference, distance, theta_deg, phi_deg, excursion, direction } => {
-                Command::Move {
-                    reference: SegmentPosition {
-                        segment: reference.segment,
-                        proportion: r3(reference.proportion),
-                    },
-                    distance: r3(distance),
-                    theta_deg: r1(theta_deg),
-                    phi_deg: r1(phi_deg),
-                    excursion: r3(excursion),
-                    direction,
-                }
-            }
+            Command::Move {
+                reference,
+                distance,
+                theta_deg,
+                phi_deg,
+                excursion,
+                direction,
+            } => Command::Move {
+                reference: SegmentPosition {
+                    segment: reference.segment,
+                    proportion: r3(reference.proportion),
+                },
+                distance: r3(distance),
+                theta_deg: r1(theta_deg),
+                phi_deg: r1(phi_deg),
+                excursion: r3(excursion),
+                direction,
+            },
             c => c,
         }
     }
@@ -147,7 +155,14 @@ impl fmt::Display for Command {
             Command::Grasp(p) => {
                 write!(f, "grasp {} {}", p.segment, format_number(p.proportion))
             }
-            Command::Move { reference, distance, theta_deg, phi_deg, excursion, direction } => {
+            Command::Move {
+                reference,
+                distance,
+                theta_deg,
+                phi_deg,
+                excursion,
+                direction,
+            } => {
                 write!(
                     f,
                     "move {} {} {} {} {} {} {}",
@@ -193,7 +208,10 @@ impl Program {
             statements: commands
                 .into_iter()
                 .enumerate()
-                .map(|(i, command)| Statement { command, line: i + 1 })
+                .map(|(i, command)| Statement {
+                    command,
+                    line: i + 1,
+                })
                 .collect(),
             warnings: Vec::new(),
         }
@@ -224,14 +242,20 @@ fn tokens(line: &str) -> Vec<Token<'_>> {
         column += 1;
         if ch.is_whitespace() {
             if let Some((b, c)) = start.take() {
-                out.push(Token { text: &line[b..byte], column: c });
+                out.push(Token {
+                    text: &line[b..byte],
+                    column: c,
+                });
             }
         } else if start.is_none() {
             start = Some((byte, column));
         }
     }
     if let Some((b, c)) = start {
-        out.push(Token { text: &line[b..], column: c });
+        out.push(Token {
+            text: &line[b..],
+            column: c,
+        });
     }
     out
 }
@@ -254,8 +278,11 @@ pub fn parse(text: &str, path: &str) -> Result<Program, Diagnostics> {
         }
         let mut errs = Vec::new();
         let mut err = |column: usize, width: usize, message: String| {
-            let severity =
-                if message.starts_with("negative") { Severity::Warning } else { Severity::Error };
+            let severity = if message.starts_with("negative") {
+                Severity::Warning
+            } else {
+                Severity::Error
+            };
             errs.push(Diagnostic {
                 severity,
                 line: line_no,
@@ -269,18 +296,28 @@ pub fn parse(text: &str, path: &str) -> Result<Program, Diagnostics> {
         let cmd = parse_command(&toks, end_col, &mut err);
         items.extend(errs);
         if let Some(command) = cmd {
-            statements.push(Statement { command, line: line_no });
+            statements.push(Statement {
+                command,
+                line: line_no,
+            });
         }
     }
-    let (warnings, errors): (Vec<_>, Vec<_>) =
-        items.into_iter().partition(|d| d.severity == Severity::Warning);
+    let (warnings, errors): (Vec<_>, Vec<_>) = items
+        .into_iter()
+        .partition(|d| d.severity == Severity::Warning);
     if errors.is_empty() {
-        Ok(Program { statements, warnings })
+        Ok(Program {
+            statements,
+            warnings,
+        })
     } else {
         let mut items = errors;
         items.extend(warnings);
         items.sort_by_key(|d| (d.line, d.column));
-        Err(Diagnostics { path: path.to_string(), items })
+        Err(Diagnostics {
+            path: path.to_string(),
+            items,
+        })
     }
 }
 
@@ -314,7 +351,10 @@ fn parse_command(
             err(
                 extra.column,
                 width(extra),
-                format!("unexpected `{}` after `{}`; write `{usage}`", extra.text, head.text),
+                format!(
+                    "unexpected `{}` after `{}`; write `{usage}`",
+                    extra.text, head.text
+                ),
             );
             false
         } else {
@@ -383,7 +423,9 @@ fn parse_command(
             err(
                 head.column,
                 width(head),
-                format!("unknown command `{other}`; {hint}the commands are grasp, move, drop, create"),
+                format!(
+                    "unknown command `{other}`; {hint}the commands are grasp, move, drop, create"
+                ),
             );
             None
         }
@@ -399,7 +441,11 @@ fn segment_position(
         match seg.text.parse::<usize>() {
             Ok(n) => Some(n),
             Err(_) => {
-                err(seg.column, seg.text.chars().count(), format!("segment number {} is too large", seg.text));
+                err(
+                    seg.column,
+                    seg.text.chars().count(),
+                    format!("segment number {} is too large", seg.text),
+                );
                 None
             }
         }
@@ -407,7 +453,10 @@ fn segment_position(
         err(
             seg.column,
             seg.text.chars().count(),
-            format!("segment `{}` must be a whole number ≥ 0 (segments count from 0 at the standing end)", seg.text),
+            format!(
+                "segment `{}` must be a whole number ≥ 0 (segments count from 0 at the standing end)",
+                seg.text
+            ),
         );
         None
     };
@@ -418,21 +467,34 @@ fn segment_position(
             err(
                 prop.column,
                 prop.text.chars().count(),
-                format!("proportion {} is outside 0 to 1 (a fraction of the segment's length)", prop.text),
+                format!(
+                    "proportion {} is outside 0 to 1 (a fraction of the segment's length)",
+                    prop.text
+                ),
             );
             None
         }
     });
-    Some(SegmentPosition { segment: segment?, proportion: proportion? })
+    Some(SegmentPosition {
+        segment: segment?,
+        proportion: proportion?,
+    })
 }
 
 fn number(t: &Token<'_>, what: &str, err: &mut impl FnMut(usize, usize, String)) -> Option<f64> {
-    let looks_numeric = t.text.bytes().all(|b| b.is_ascii_digit() || b"+-.eE".contains(&b))
+    let looks_numeric = t
+        .text
+        .bytes()
+        .all(|b| b.is_ascii_digit() || b"+-.eE".contains(&b))
         && t.text.bytes().any(|b| b.is_ascii_digit());
     match t.text.parse::<f64>() {
         Ok(v) if looks_numeric && v.is_finite() => Some(v),
         _ => {
-            err(t.column, t.text.chars().count(), format!("{what} `{}` is not a number", t.text));
+            err(
+                t.column,
+                t.text.chars().count(),
+                format!("{what} `{}` is not a number", t.text),
+            );
             None
         }
     }
@@ -487,11 +549,18 @@ drop
         assert_eq!(p.statements.len(), 8);
         let warned: Vec<(usize, usize)> = p.warnings.iter().map(|w| (w.line, w.column)).collect();
         assert_eq!(warned, vec![(3, 11), (7, 11)]);
-        assert!(p.warnings[0].render("f").starts_with("f:3:11: warning: negative distance -.05"));
+        assert!(
+            p.warnings[0]
+                .render("f")
+                .starts_with("f:3:11: warning: negative distance -.05")
+        );
         assert_eq!(
             p.statements[1].command,
             Command::Move {
-                reference: SegmentPosition { segment: 0, proportion: 0.35 },
+                reference: SegmentPosition {
+                    segment: 0,
+                    proportion: 0.35
+                },
                 distance: 0.10,
                 theta_deg: -135.0,
                 phi_deg: -90.0,
@@ -499,8 +568,14 @@ drop
                 direction: Direction::Counterclockwise,
             }
         );
-        assert_eq!(p.statements[6].command.to_string(), "move 0 .5 -.28 90 0 0 min-angle");
-        assert_eq!(p.statements[1].command.to_string(), "move 0 .35 .1 -135 -90 .25 counterclockwise");
+        assert_eq!(
+            p.statements[6].command.to_string(),
+            "move 0 .5 -.28 90 0 0 min-angle"
+        );
+        assert_eq!(
+            p.statements[1].command.to_string(),
+            "move 0 .35 .1 -135 -90 .25 counterclockwise"
+        );
     }
 
     #[test]
@@ -516,17 +591,44 @@ drop
         let text = "grasp 0 1.5\nmove 0 .5 1 200 0 0 sideways\ngrab 1 .5\ndrop now\ngrasp x .5\nmove 0 .5\n";
         let d = parse(text, "bad.knot").unwrap_err();
         let rendered = d.to_string();
-        let firsts: Vec<String> =
-            d.items.iter().map(|i| format!("{}:{} {}", i.line, i.column, i.message)).collect();
+        let firsts: Vec<String> = d
+            .items
+            .iter()
+            .map(|i| format!("{}:{} {}", i.line, i.column, i.message))
+            .collect();
         assert_eq!(d.items.len(), 7, "{firsts:#?}");
-        assert!(rendered.starts_with("bad.knot:1:9: error: proportion 1.5 is outside 0 to 1"), "{rendered}");
-        assert!(rendered.contains("bad.knot:2:13: error: theta 200 is outside"), "{rendered}");
-        assert!(rendered.contains("bad.knot:2:21: error: unknown direction `sideways`"), "{rendered}");
-        assert!(rendered.contains("bad.knot:3:1: error: unknown command `grab`; did you mean `grasp`?"), "{rendered}");
-        assert!(rendered.contains("bad.knot:4:6: error: unexpected `now` after `drop`"), "{rendered}");
-        assert!(rendered.contains("bad.knot:5:7: error: segment `x` must be a whole number"), "{rendered}");
-        assert!(rendered.contains("bad.knot:6:10: error: `move` needs 7 arguments, found 2"), "{rendered}");
-        assert!(rendered.contains(" 2 | move 0 .5 1 200 0 0 sideways\n   |             ^^^"), "{rendered}");
+        assert!(
+            rendered.starts_with("bad.knot:1:9: error: proportion 1.5 is outside 0 to 1"),
+            "{rendered}"
+        );
+        assert!(
+            rendered.contains("bad.knot:2:13: error: theta 200 is outside"),
+            "{rendered}"
+        );
+        assert!(
+            rendered.contains("bad.knot:2:21: error: unknown direction `sideways`"),
+            "{rendered}"
+        );
+        assert!(
+            rendered.contains("bad.knot:3:1: error: unknown command `grab`; did you mean `grasp`?"),
+            "{rendered}"
+        );
+        assert!(
+            rendered.contains("bad.knot:4:6: error: unexpected `now` after `drop`"),
+            "{rendered}"
+        );
+        assert!(
+            rendered.contains("bad.knot:5:7: error: segment `x` must be a whole number"),
+            "{rendered}"
+        );
+        assert!(
+            rendered.contains("bad.knot:6:10: error: `move` needs 7 arguments, found 2"),
+            "{rendered}"
+        );
+        assert!(
+            rendered.contains(" 2 | move 0 .5 1 200 0 0 sideways\n   |             ^^^"),
+            "{rendered}"
+        );
     }
 
     #[test]
@@ -546,8 +648,10 @@ drop
     }
 
     fn arb_command() -> impl Strategy<Value = Command> {
-        let pos = (0usize..40, 0.0f64..=1.0)
-            .prop_map(|(segment, proportion)| SegmentPosition { segment, proportion });
+        let pos = (0usize..40, 0.0f64..=1.0).prop_map(|(segment, proportion)| SegmentPosition {
+            segment,
+            proportion,
+        });
         let dir = prop_oneof![
             Just(Direction::Clockwise),
             Just(Direction::Counterclockwise),
@@ -555,16 +659,26 @@ drop
         ];
         prop_oneof![
             pos.clone().prop_map(Command::Grasp),
-            (pos, -1.0f64..5.0, -180.0f64..=180.0, -180.0f64..=180.0, -2.0f64..2.0, dir).prop_map(
-                |(reference, distance, theta_deg, phi_deg, excursion, direction)| Command::Move {
-                    reference,
-                    distance,
-                    theta_deg,
-                    phi_deg,
-                    excursion,
-                    direction
-                }
-            ),
+            (
+                pos,
+                -1.0f64..5.0,
+                -180.0f64..=180.0,
+                -180.0f64..=180.0,
+                -2.0f64..2.0,
+                dir
+            )
+                .prop_map(
+                    |(reference, distance, theta_deg, phi_deg, excursion, direction)| {
+                        Command::Move {
+                            reference,
+                            distance,
+                            theta_deg,
+                            phi_deg,
+                            excursion,
+                            direction,
+                        }
+                    }
+                ),
             Just(Command::Drop),
             Just(Command::Create),
         ]
