@@ -5,6 +5,7 @@
 //! The core (everything here but `gui`) never depends on the GUI.
 
 pub mod camera;
+pub mod cell;
 pub mod cli;
 pub mod geometry;
 pub mod knot;
