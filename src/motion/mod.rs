@@ -2,6 +2,7 @@
 //! and the inverse, synthesis, which the graphic editor of paper §5 needs.
 
 mod bind;
+pub mod plan;
 mod synthesize;
 
 #[cfg(test)]

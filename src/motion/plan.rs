@@ -1,0 +1,715 @@
+//! Arm plans (paper §4, §4.1.2): from a bound command to arm operations.
+//!
+//! - grasp: joint move above the grasp point, straight down, close.
+//! - move: straight up to the carry height, joint-interpolated through the via point Pm to
+//!   above P1 (P0 → Pm → P1), straight down to lay the rope at P1.
+//! - drop: open, straight up.
+//!
+//! The gripper straddles the rope, so a grasp has two yaws 180° apart. The held rope turns with
+//! the wrist, and the wrist (joint 6) has limited range, so we pick the yaw that leaves the most
+//! range in the direction the rope must turn; where even that is too short, the rope is set down
+//! midway, re-grasped with the wrist reversed, and the turn finished (paper §4: "the rope was
+//! set down midway through the motion and the wrist was reversed").
+//!
+//! Carries are sent as joint targets (precision points), not Cartesian ones, because only the
+//! joint values say which way round the wrist turns; a controller given a Cartesian goal would
+//! take the short way and twist the rope the wrong way. The wrist angle is followed through the
+//! turn in small steps, each solved near the last, so it unwraps past ±180° as the rope turns.
+//!
+//! Every pose is checked against the table workspace box, reach and joint limits before anything
+//! is returned, so nothing of an unsafe command reaches the line.
+
+use super::bind::{Bound, BoundMove, RopePoint};
+use crate::geometry::{P2, P3, top, wrap_angle};
+use std::f64::consts::PI;
+
+/// Six joint angles (rad).
+pub type Joints = [f64; 6];
+
+/// The tool pose the planner uses: the tool point between the finger tips at `position`, the
+/// approach axis pointing down at the table, and the rope held between the fingers along
+/// heading `yaw` (rad, counterclockwise from the table's +x).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ToolPose {
+    pub position: P3,
+    pub yaw: f64,
+}
+
+/// What the planner needs of an arm: inverse kinematics near a known configuration.
+pub trait ArmModel {
+    /// Joint angles reaching `pose` in the same configuration as `near`, with the wrist angles
+    /// unwrapped to the values nearest `near`; an error (in words) when out of reach or limits.
+    fn solve_near(&self, pose: &ToolPose, near: &Joints) -> Result<Joints, String>;
+    /// The arm's rest configuration (where plans start).
+    fn home(&self) -> Joints;
+}
+
+/// How straight a motion must be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Interpolation {
+    /// Joint-interpolated (VAL `MOVE`), sent as joint targets.
+    Joint,
+    /// Straight line in space (VAL `MOVES`), for short vertical approach and retreat.
+    Straight,
+}
+
+/// One arm operation.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ArmOp {
+    Move {
+        to: ToolPose,
+        joints: Joints,
+        interpolation: Interpolation,
+        what: &'static str,
+    },
+    Close,
+    Open,
+}
+
+/// A planned command.
+#[derive(Clone, Debug, PartialEq, Default)]
+pub struct ArmPlan {
+    pub ops: Vec<ArmOp>,
+    /// How many times the rope was set down and re-grasped to finish a turn.
+    pub regrasps: usize,
+}
+
+impl ArmPlan {
+    /// The plan in words, one line an operation.
+    pub fn describe(&self) -> Vec<String> {
+        self.ops
+            .iter()
+            .map(|op| match op {
+                ArmOp::Move {
+                    to,
+                    what,
+                    interpolation,
+                    ..
+                } => format!(
+                    "{what}: {} to ({:.3}, {:.3}, {:.3}) m, yaw {:.1}°",
+                    if *interpolation == Interpolation::Joint {
+                        "move"
+                    } else {
+                        "straight"
+                    },
+                    to.position.x,
+                    to.position.y,
+                    to.position.z,
+                    to.yaw.to_degrees()
+                ),
+                ArmOp::Close => "close the gripper".to_string(),
+                ArmOp::Open => "open the gripper".to_string(),
+            })
+            .collect()
+    }
+}
+
+/// The box the tool must stay in, in the table frame (m).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Workspace {
+    pub min: P3,
+    pub max: P3,
+}
+
+impl Default for Workspace {
+    /// The camera's view of the table (0.9 m × 0.675 m) and up to 0.4 m above it.
+    fn default() -> Self {
+        Workspace {
+            min: P3::new(-0.45, -0.3375, 0.0),
+            max: P3::new(0.45, 0.3375, 0.4),
+        }
+    }
+}
+
+impl Workspace {
+    pub fn contains(&self, p: &P3) -> bool {
+        (0..3).all(|i| p[i] >= self.min[i] - 1e-12 && p[i] <= self.max[i] + 1e-12)
+    }
+}
+
+/// Heights and limits of a plan.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlanSettings {
+    /// Tool height when holding the rope on the table (about the rope's radius).
+    pub grasp_height: f64,
+    /// Height above the table to approach from and retreat to.
+    pub hover_height: f64,
+    /// Height to carry the rope at (the sim benchmark and the paper lift about 10 cm).
+    pub carry_height: f64,
+    pub workspace: Workspace,
+    /// Largest wrist turn between two checked poses (rad).
+    pub yaw_step: f64,
+}
+
+impl Default for PlanSettings {
+    fn default() -> Self {
+        PlanSettings {
+            grasp_height: 0.004,
+            hover_height: 0.06,
+            carry_height: 0.10,
+            workspace: Workspace::default(),
+            yaw_step: 10f64.to_radians(),
+        }
+    }
+}
+
+/// The arm's state between commands.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ArmState {
+    pub joints: Joints,
+    pub pose: Option<ToolPose>,
+    /// Whether the gripper holds the rope.
+    pub holding: bool,
+    /// Gripper yaw minus the held rope's heading: 0 or π (which way round the gripper is).
+    pub yaw_offset: f64,
+}
+
+impl ArmState {
+    pub fn at_home(arm: &dyn ArmModel) -> ArmState {
+        ArmState {
+            joints: arm.home(),
+            pose: None,
+            holding: false,
+            yaw_offset: 0.0,
+        }
+    }
+}
+
+/// Why a command cannot be carried out safely.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error(
+        "{what} at ({x:.3}, {y:.3}, {z:.3}) m is outside the workspace box {min:?}..{max:?}; choose a point on the table in view"
+    )]
+    OutsideWorkspace {
+        what: &'static str,
+        x: f64,
+        y: f64,
+        z: f64,
+        min: [f64; 3],
+        max: [f64; 3],
+    },
+    #[error("{what} at ({x:.3}, {y:.3}, {z:.3}) m, yaw {yaw_deg:.1}°: {why}")]
+    Unreachable {
+        what: &'static str,
+        x: f64,
+        y: f64,
+        z: f64,
+        yaw_deg: f64,
+        why: String,
+    },
+    #[error(
+        "turning the rope {turn_deg:.0}° needs more wrist range than the arm has, even with the rope set down midway and re-grasped; split the move in two"
+    )]
+    WristRange { turn_deg: f64 },
+    #[error("`move` with nothing held: grasp the rope first")]
+    NothingHeld,
+}
+
+struct Planner<'a> {
+    arm: &'a dyn ArmModel,
+    s: &'a PlanSettings,
+    ops: Vec<ArmOp>,
+    joints: Joints,
+    pose: Option<ToolPose>,
+}
+
+impl<'a> Planner<'a> {
+    fn solve(&self, pose: &ToolPose, what: &'static str) -> Result<Joints, PlanError> {
+        let p = pose.position;
+        let w = &self.s.workspace;
+        if !w.contains(&p) {
+            return Err(PlanError::OutsideWorkspace {
+                what,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+                min: [w.min.x, w.min.y, w.min.z],
+                max: [w.max.x, w.max.y, w.max.z],
+            });
+        }
+        self.arm
+            .solve_near(pose, &self.joints)
+            .map_err(|why| PlanError::Unreachable {
+                what,
+                x: p.x,
+                y: p.y,
+                z: p.z,
+                yaw_deg: pose.yaw.to_degrees(),
+                why,
+            })
+    }
+
+    fn go(
+        &mut self,
+        to: ToolPose,
+        interpolation: Interpolation,
+        what: &'static str,
+    ) -> Result<(), PlanError> {
+        let joints = self.solve(&to, what)?;
+        self.joints = joints;
+        self.pose = Some(to);
+        self.ops.push(ArmOp::Move {
+            to,
+            joints,
+            interpolation,
+            what,
+        });
+        Ok(())
+    }
+
+    /// A joint move whose wrist turn is followed in small steps so the wrist unwraps the right
+    /// way round; the intermediate solutions are checked but only the end is sent.
+    fn turn_to(&mut self, to: ToolPose, what: &'static str) -> Result<(), PlanError> {
+        let from = self.pose.unwrap_or(to);
+        let dyaw = to.yaw - from.yaw;
+        let steps = ((dyaw.abs() / self.s.yaw_step).ceil() as usize).max(1);
+        let mut q = self.joints;
+        for k in 1..=steps {
+            let f = k as f64 / steps as f64;
+            let p = ToolPose {
+                position: from.position + (to.position - from.position) * f,
+                yaw: from.yaw + dyaw * f,
+            };
+            let saved = self.joints;
+            self.joints = q;
+            let r = self.solve(&p, what);
+            self.joints = saved;
+            q = r?;
+        }
+        self.joints = q;
+        self.pose = Some(to);
+        self.ops.push(ArmOp::Move {
+            to,
+            joints: q,
+            interpolation: Interpolation::Joint,
+            what,
+        });
+        Ok(())
+    }
+
+    /// Whether the wrist can follow a turn of `dyaw` from `from` to `to` from joints `q`.
+    fn can_turn(&self, q: &Joints, from: &ToolPose, to: &ToolPose) -> bool {
+        let dyaw = to.yaw - from.yaw;
+        let steps = ((dyaw.abs() / self.s.yaw_step).ceil() as usize).max(1);
+        let mut q = *q;
+        for k in 1..=steps {
+            let f = k as f64 / steps as f64;
+            let p = ToolPose {
+                position: from.position + (to.position - from.position) * f,
+                yaw: from.yaw + dyaw * f,
+            };
+            if !self.s.workspace.contains(&p.position) {
+                return false;
+            }
+            match self.arm.solve_near(&p, &q) {
+                Ok(n) => q = n,
+                Err(_) => return false,
+            }
+        }
+        true
+    }
+
+    fn at(&self, p: &P2, z: f64, yaw: f64) -> ToolPose {
+        ToolPose {
+            position: P3::new(p.x, p.y, z),
+            yaw,
+        }
+    }
+}
+
+/// Plans a grasp. `upcoming_turn` is the rotation the next move will give the rope (rad, +
+/// counterclockwise), when known: the yaw is chosen to leave the wrist the most range that way.
+pub fn plan_grasp(
+    grasp: &RopePoint,
+    upcoming_turn: Option<f64>,
+    state: &ArmState,
+    arm: &dyn ArmModel,
+    s: &PlanSettings,
+) -> Result<(ArmPlan, ArmState), PlanError> {
+    let p = top(&grasp.point);
+    let mut best: Option<(f64, f64, Planner<'_>)> = None; // (margin, offset, plan)
+    let mut first_err = None;
+    for offset in [0.0, PI] {
+        let yaw = wrap_angle(grasp.orientation + offset);
+        let mut pl = Planner {
+            arm,
+            s,
+            ops: Vec::new(),
+            joints: state.joints,
+            pose: state.pose,
+        };
+        let r = pl
+            .go(
+                pl.at(&p, s.hover_height, yaw),
+                Interpolation::Joint,
+                "above the grasp point",
+            )
+            .and_then(|_| {
+                pl.go(
+                    pl.at(&p, s.grasp_height, yaw),
+                    Interpolation::Straight,
+                    "down to the rope",
+                )
+            });
+        match r {
+            Ok(()) => {
+                let here = pl.at(&p, s.carry_height, yaw);
+                // Margin: how far the wrist can turn the way the rope must (or, unknown, the
+                // smaller of both ways), probed in 30° steps up to a full turn and a half.
+                let margin = |sign: f64| {
+                    let mut m = 0.0;
+                    for k in 1..=18 {
+                        let a = sign * k as f64 * PI / 6.0;
+                        let to = ToolPose {
+                            yaw: yaw + a,
+                            ..here
+                        };
+                        if pl.can_turn(&pl.joints, &here, &to) {
+                            m = a.abs()
+                        } else {
+                            break;
+                        }
+                    }
+                    m
+                };
+                let score = match upcoming_turn {
+                    Some(t) if t.abs() > 1e-9 => margin(t.signum()),
+                    _ => margin(1.0).min(margin(-1.0)),
+                };
+                if best.as_ref().is_none_or(|(b, _, _)| score > *b) {
+                    best = Some((score, offset, pl));
+                }
+            }
+            Err(e) => {
+                first_err.get_or_insert(e);
+            }
+        }
+    }
+    let Some((_, offset, mut pl)) = best else {
+        return Err(first_err.unwrap_or(PlanError::NothingHeld));
+    };
+    pl.ops.push(ArmOp::Close);
+    let st = ArmState {
+        joints: pl.joints,
+        pose: pl.pose,
+        holding: true,
+        yaw_offset: offset,
+    };
+    Ok((
+        ArmPlan {
+            ops: pl.ops,
+            regrasps: 0,
+        },
+        st,
+    ))
+}
+
+/// Plans a move of the held rope (paper §4.1.2), with a set-down and reversed re-grasp midway
+/// when the wrist cannot make the whole turn.
+pub fn plan_move(
+    m: &BoundMove,
+    state: &ArmState,
+    arm: &dyn ArmModel,
+    s: &PlanSettings,
+) -> Result<(ArmPlan, ArmState), PlanError> {
+    if !state.holding {
+        return Err(PlanError::NothingHeld);
+    }
+    let mut pl = Planner {
+        arm,
+        s,
+        ops: Vec::new(),
+        joints: state.joints,
+        pose: state.pose,
+    };
+    let yaw0 = state
+        .pose
+        .map(|p| p.yaw)
+        .unwrap_or(m.start_orientation + state.yaw_offset);
+    let (p0, pm, p1) = (m.start, m.via, m.destination);
+    let lifted = pl.at(&p0, s.carry_height, yaw0);
+    pl.go(lifted, Interpolation::Straight, "lift the rope")?;
+    let via = pl.at(&pm, s.carry_height, yaw0 + m.rotation * 0.5);
+    let goal = pl.at(&p1, s.carry_height, yaw0 + m.rotation);
+    let q_lifted = pl.joints;
+    let direct = pl.can_turn(&q_lifted, &lifted, &via) && {
+        // Probe the second leg from the via solution.
+        let mut probe = Planner {
+            arm,
+            s,
+            ops: Vec::new(),
+            joints: q_lifted,
+            pose: Some(lifted),
+        };
+        probe.turn_to(via, "via").is_ok() && probe.can_turn(&probe.joints, &via, &goal)
+    };
+    let mut regrasps = 0;
+    let mut final_offset = state.yaw_offset;
+    if direct {
+        pl.turn_to(via, "through the via point")?;
+        pl.turn_to(goal, "above the destination")?;
+    } else {
+        // Set the rope down at the via point with half the turn done (or as much as fits),
+        // re-grasp with the wrist reversed, and finish.
+        let mid = if pl.can_turn(&q_lifted, &lifted, &via) {
+            via
+        } else {
+            pl.at(&pm, s.carry_height, yaw0)
+        };
+        let done = mid.yaw - yaw0;
+        pl.turn_to(mid, "to the midway set-down")
+            .map_err(|_| PlanError::WristRange {
+                turn_deg: m.rotation.to_degrees(),
+            })?;
+        pl.go(
+            pl.at(&pm, s.grasp_height, mid.yaw),
+            Interpolation::Straight,
+            "set the rope down midway",
+        )?;
+        pl.ops.push(ArmOp::Open);
+        pl.go(
+            pl.at(&pm, s.hover_height, mid.yaw),
+            Interpolation::Straight,
+            "rise to turn the wrist",
+        )?;
+        // Reverse the wrist: the other of the two grasp yaws, turned against the coming turn.
+        let reversed = mid.yaw - PI * m.rotation.signum();
+        pl.turn_to(pl.at(&pm, s.hover_height, reversed), "reverse the wrist")
+            .map_err(|_| PlanError::WristRange {
+                turn_deg: m.rotation.to_degrees(),
+            })?;
+        pl.go(
+            pl.at(&pm, s.grasp_height, reversed),
+            Interpolation::Straight,
+            "down to re-grasp",
+        )?;
+        pl.ops.push(ArmOp::Close);
+        pl.go(
+            pl.at(&pm, s.carry_height, reversed),
+            Interpolation::Straight,
+            "lift the rope again",
+        )?;
+        regrasps = 1;
+        final_offset = wrap_angle(state.yaw_offset + PI);
+        let rest = m.rotation - done;
+        let goal = pl.at(&p1, s.carry_height, reversed + rest);
+        pl.turn_to(goal, "above the destination")
+            .map_err(|_| PlanError::WristRange {
+                turn_deg: m.rotation.to_degrees(),
+            })?;
+    }
+    let end_yaw = pl.pose.map(|p| p.yaw).unwrap_or(yaw0);
+    pl.go(
+        pl.at(&p1, s.grasp_height, end_yaw),
+        Interpolation::Straight,
+        "lay the rope down",
+    )?;
+    let st = ArmState {
+        joints: pl.joints,
+        pose: pl.pose,
+        holding: true,
+        yaw_offset: final_offset,
+    };
+    Ok((
+        ArmPlan {
+            ops: pl.ops,
+            regrasps,
+        },
+        st,
+    ))
+}
+
+/// Plans a drop: open and rise.
+pub fn plan_drop(
+    state: &ArmState,
+    arm: &dyn ArmModel,
+    s: &PlanSettings,
+) -> Result<(ArmPlan, ArmState), PlanError> {
+    let mut pl = Planner {
+        arm,
+        s,
+        ops: vec![ArmOp::Open],
+        joints: state.joints,
+        pose: state.pose,
+    };
+    if let Some(p) = state.pose {
+        pl.go(
+            ToolPose {
+                position: P3::new(p.position.x, p.position.y, s.hover_height),
+                yaw: p.yaw,
+            },
+            Interpolation::Straight,
+            "rise clear of the rope",
+        )?;
+    }
+    Ok((
+        ArmPlan {
+            ops: pl.ops,
+            regrasps: 0,
+        },
+        ArmState {
+            joints: pl.joints,
+            pose: pl.pose,
+            holding: false,
+            yaw_offset: 0.0,
+        },
+    ))
+}
+
+/// Plans any bound command; `upcoming_turn` as for [`plan_grasp`].
+pub fn plan(
+    bound: &Bound,
+    upcoming_turn: Option<f64>,
+    state: &ArmState,
+    arm: &dyn ArmModel,
+    s: &PlanSettings,
+) -> Result<(ArmPlan, ArmState), PlanError> {
+    match bound {
+        Bound::Grasp(r) => plan_grasp(r, upcoming_turn, state, arm, s),
+        Bound::Move(m) => plan_move(m, state, arm, s),
+        Bound::Drop(_) => plan_drop(state, arm, s),
+        Bound::Create => Ok((ArmPlan::default(), *state)),
+    }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    use super::*;
+    use crate::lang::parametric::{Direction, SegmentPosition};
+
+    /// A stand-in arm for planner logic: reaches any point within 0.9 m of a base at
+    /// (0, −0.6); its wrist angle is the yaw relative to the arm's heading, limited to ±`range`.
+    pub struct ToyArm {
+        pub range: f64,
+    }
+
+    impl ArmModel for ToyArm {
+        fn solve_near(&self, pose: &ToolPose, near: &Joints) -> Result<Joints, String> {
+            let d = pose.position - P3::new(0.0, -0.6, 0.0);
+            if d.norm() > 0.9 {
+                return Err("out of reach".into());
+            }
+            let base = d.y.atan2(d.x);
+            let raw = pose.yaw - base;
+            // Unwrap to the value nearest `near[5]`.
+            let k = ((near[5] - raw) / (2.0 * PI)).round();
+            let w = raw + 2.0 * PI * k;
+            if w.abs() > self.range {
+                return Err(format!(
+                    "joint 6 at {:.0}° is past its ±{:.0}° limit",
+                    w.to_degrees(),
+                    self.range.to_degrees()
+                ));
+            }
+            Ok([base, 0.0, 0.0, 0.0, 0.0, w])
+        }
+        fn home(&self) -> Joints {
+            [PI / 2.0, 0.0, 0.0, 0.0, 0.0, 0.0]
+        }
+    }
+
+    fn rope_point(x: f64, y: f64, heading: f64) -> RopePoint {
+        RopePoint {
+            position: SegmentPosition {
+                segment: 0,
+                proportion: 0.5,
+            },
+            point: P3::new(x, y, 0.0),
+            orientation: heading,
+            arc_length: 0.5,
+            segment_length: 1.0,
+        }
+    }
+
+    fn turn(rotation_deg: f64, start_heading: f64) -> BoundMove {
+        BoundMove {
+            reference: rope_point(0.0, 0.0, 0.0),
+            start: P2::new(0.0, 0.0),
+            start_orientation: start_heading,
+            destination: P2::new(0.1, 0.1),
+            goal_orientation: start_heading + rotation_deg.to_radians(),
+            via: P2::new(0.1, 0.0),
+            rotation: rotation_deg.to_radians(),
+            direction: Direction::Counterclockwise,
+        }
+    }
+
+    #[test]
+    fn grasp_picks_the_yaw_with_room_for_the_coming_turn() {
+        let arm = ToyArm {
+            range: 200f64.to_radians(),
+        };
+        let s = PlanSettings::default();
+        let st = ArmState::at_home(&arm);
+        // Rope heading +x at the origin: arm heading is +90°, so yaw 0 gives wrist −90° and yaw
+        // 180° gives wrist +90°. A +250° turn only fits from −90° (up to +160°).
+        let (_, a) = plan_grasp(
+            &rope_point(0.0, 0.0, 0.0),
+            Some(250f64.to_radians()),
+            &st,
+            &arm,
+            &s,
+        )
+        .unwrap();
+        assert_eq!(a.yaw_offset, 0.0);
+        let (_, b) = plan_grasp(
+            &rope_point(0.0, 0.0, 0.0),
+            Some(-250f64.to_radians()),
+            &st,
+            &arm,
+            &s,
+        )
+        .unwrap();
+        assert!((b.yaw_offset - PI).abs() < 1e-12);
+        let (plan, _) = plan_move(&turn(250.0, 0.0), &a, &arm, &s).unwrap();
+        assert_eq!(plan.regrasps, 0);
+    }
+
+    #[test]
+    fn a_turn_too_long_for_the_wrist_is_split_with_a_reversed_regrasp() {
+        let arm = ToyArm {
+            range: 200f64.to_radians(),
+        };
+        let s = PlanSettings::default();
+        let st = ArmState::at_home(&arm);
+        let (_, held) = plan_grasp(&rope_point(0.0, 0.0, 0.0), None, &st, &arm, &s).unwrap();
+        let (plan, after) = plan_move(&turn(330.0, 0.0), &held, &arm, &s).unwrap();
+        assert_eq!(plan.regrasps, 1);
+        let opens = plan.ops.iter().filter(|o| matches!(o, ArmOp::Open)).count();
+        let closes = plan
+            .ops
+            .iter()
+            .filter(|o| matches!(o, ArmOp::Close))
+            .count();
+        assert_eq!((opens, closes), (1, 1));
+        // The rope ends turned by 330°: gripper yaw − offset = rope heading.
+        let end = after.pose.unwrap();
+        assert!(wrap_angle(end.yaw - after.yaw_offset - 330f64.to_radians()).abs() < 1e-9);
+        // Every wrist angle within the limit.
+        for op in &plan.ops {
+            if let ArmOp::Move { joints, .. } = op {
+                assert!(joints[5].abs() <= arm.range + 1e-9);
+            }
+        }
+    }
+
+    #[test]
+    fn unsafe_poses_are_errors_naming_why() {
+        let arm = ToyArm { range: PI };
+        let s = PlanSettings::default();
+        let st = ArmState::at_home(&arm);
+        let e = plan_grasp(&rope_point(0.6, 0.0, 0.0), None, &st, &arm, &s).unwrap_err();
+        assert!(e.to_string().contains("outside the workspace box"), "{e}");
+        let near = Workspace {
+            min: P3::new(-2.0, -2.0, 0.0),
+            max: P3::new(2.0, 2.0, 1.0),
+        };
+        let s2 = PlanSettings {
+            workspace: near,
+            ..s
+        };
+        let e = plan_grasp(&rope_point(1.5, 0.0, 0.0), None, &st, &arm, &s2).unwrap_err();
+        assert!(e.to_string().contains("out of reach"), "{e}");
+    }
+}
