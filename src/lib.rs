@@ -12,5 +12,6 @@ pub mod knot;
 pub mod lang;
 pub mod motion;
 pub mod robot;
+pub mod session;
 pub mod sim;
 pub mod vision;

@@ -134,3 +134,35 @@ fn bad_rope_files_are_reported_with_a_location() {
     assert_eq!(code, 1);
     assert!(err.contains("at least 2"), "{err}");
 }
+
+#[test]
+fn compile_figure7_writes_a_parametric_program_that_checks() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("f8.knot");
+    let (code, stdout, err) = knotwork(&[
+        "compile",
+        "assets/programs/figure7-figure-eight.seg",
+        "-o",
+        &out.display().to_string(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains(
+            "33 parametric commands; intended Gauss code O1+ U2+ O3- U4- O2+ U1+ O4- U3-"
+        ),
+        "{stdout}"
+    );
+    let (code, stdout, err) = knotwork(&["check", &out.display().to_string()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(
+        stdout.contains("ok, 33 commands (8 grasp, 8 move, 8 drop, 9 create)"),
+        "{stdout}"
+    );
+    let (_d, bad) = write_temp("bad.seg", "cross over noodle from left\n");
+    let (code, _, err) = knotwork(&["compile", &bad]);
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("bad.seg:1:12: error: no segment is named `noodle`"),
+        "{err}"
+    );
+}

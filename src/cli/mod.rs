@@ -4,6 +4,7 @@
 
 mod bind;
 mod check;
+mod compile;
 mod graph;
 
 use clap::{Parser, Subcommand};
@@ -24,6 +25,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Bind a parametric program to a static rope and print each command's geometry.
     Bind(bind::BindArgs),
+    /// Compile a segment-level program (`.seg`, paper §6) to a parametric program.
+    Compile(compile::CompileArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -55,6 +58,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Graph(a)) => graph::run(a),
         Some(Command::Check(a)) => check::run(a),
         Some(Command::Bind(a)) => bind::run(a),
+        Some(Command::Compile(a)) => compile::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()

@@ -3,5 +3,7 @@
 
 pub mod diagnostic;
 pub mod parametric;
+pub mod segment;
+pub mod segment_compile;
 
 pub use diagnostic::{Diagnostic, Diagnostics, Severity};
