@@ -208,11 +208,7 @@ fn curve_words(c: &Curve) -> String {
 type Pass1 = (AbstractKnot, Vec<Step>, Vec<(usize, String)>);
 
 /// Pass 1: simulate on the abstract knot.
-fn pass1(
-    p: &SegProgram,
-    path: &str,
-    source: &str,
-) -> Result<Pass1, Diagnostics> {
+fn pass1(p: &SegProgram, path: &str, source: &str) -> Result<Pass1, Diagnostics> {
     let mut k = AbstractKnot::new();
     let mut steps = Vec::new();
     let mut after = Vec::new();

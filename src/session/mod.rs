@@ -1,5 +1,9 @@
-//! Files a user keeps: written atomically (a temp file beside the target, then a rename), so a
+//! Files a user keeps — programs and sessions — written atomically (a temp file beside the target, then a rename), so a
 //! crash or a full disk never leaves half a file where a good one was.
+
+mod record;
+
+pub use record::{CellSettings, CommandRecord, Session, SessionData, SessionError, now};
 
 use std::io::Write;
 use std::path::Path;
