@@ -3,6 +3,8 @@
 //! `Result<(), CliError>`; `main` prints the error and sets the exit code.
 
 mod graph;
+mod puma;
+mod sim_controller;
 
 use clap::{Parser, Subcommand};
 
@@ -18,6 +20,10 @@ pub struct Cli {
 pub enum Command {
     /// Build the knot graph of a rope file: segments, crossings, signed Gauss code.
     Graph(graph::GraphArgs),
+    /// PUMA 560 kinematics on the bare DH model: `fk` and `ik`.
+    Puma(puma::PumaArgs),
+    /// Run the simulated PUMA controller (arm only) on a pseudo-terminal and print its path.
+    SimController(sim_controller::SimControllerArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -47,6 +53,8 @@ impl CliError {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Some(Command::Graph(a)) => graph::run(a),
+        Some(Command::Puma(a)) => puma::run(a),
+        Some(Command::SimController(a)) => sim_controller::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()
