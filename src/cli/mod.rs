@@ -6,6 +6,8 @@ mod bind;
 mod check;
 mod compile;
 mod graph;
+mod puma;
+mod sim_controller;
 
 use clap::{Parser, Subcommand};
 
@@ -27,6 +29,10 @@ pub enum Command {
     Bind(bind::BindArgs),
     /// Compile a segment-level program (`.seg`, paper §6) to a parametric program.
     Compile(compile::CompileArgs),
+    /// PUMA 560 kinematics on the bare DH model: `fk` and `ik`.
+    Puma(puma::PumaArgs),
+    /// Run the simulated PUMA controller (arm only) on a pseudo-terminal and print its path.
+    SimController(sim_controller::SimControllerArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -59,6 +65,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Check(a)) => check::run(a),
         Some(Command::Bind(a)) => bind::run(a),
         Some(Command::Compile(a)) => compile::run(a),
+        Some(Command::Puma(a)) => puma::run(a),
+        Some(Command::SimController(a)) => sim_controller::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()
