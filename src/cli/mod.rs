@@ -3,6 +3,8 @@
 //! `Result<(), CliError>`; `main` prints the error and sets the exit code.
 
 mod graph;
+mod render;
+mod sim_bench;
 
 use clap::{Parser, Subcommand};
 
@@ -18,6 +20,10 @@ pub struct Cli {
 pub enum Command {
     /// Build the knot graph of a rope file: segments, crossings, signed Gauss code.
     Graph(graph::GraphArgs),
+    /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
+    Render(render::RenderArgs),
+    /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
+    SimBench(sim_bench::SimBenchArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -47,6 +53,8 @@ impl CliError {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Some(Command::Graph(a)) => graph::run(a),
+        Some(Command::Render(a)) => render::run(a),
+        Some(Command::SimBench(a)) => sim_bench::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()

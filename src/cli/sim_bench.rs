@@ -1,0 +1,57 @@
+//! `knotwork sim-bench [--segments 100] [--seconds 10] [--json]`: the rope benchmark scene.
+
+use super::{CliError, print_json};
+use crate::sim::bench;
+
+#[derive(clap::Args, Debug)]
+pub struct SimBenchArgs {
+    /// Rope segments.
+    #[arg(long, default_value_t = 100)]
+    pub segments: usize,
+    /// Simulated seconds of carrying (about 3 s per carry).
+    #[arg(long, default_value_t = 10.0)]
+    pub seconds: f64,
+    /// Seed of the starting state and the carries.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Print the report as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(a: SimBenchArgs) -> Result<(), CliError> {
+    if !(3..=5000).contains(&a.segments) {
+        return Err(CliError::rejected(format!(
+            "--segments {} must be 3..=5000",
+            a.segments
+        )));
+    }
+    if !(a.seconds.is_finite() && a.seconds > 0.0 && a.seconds <= 1.0e6) {
+        return Err(CliError::rejected(format!(
+            "--seconds {} must be positive (and at most 10^6)",
+            a.seconds
+        )));
+    }
+    let r =
+        bench::run(a.segments, a.seconds, a.seed).map_err(|e| CliError::rejected(e.to_string()))?;
+    if a.json {
+        print_json(&serde_json::to_value(&r).map_err(|e| CliError::io(e.to_string()))?);
+    } else {
+        println!("segments:          {}", r.segments);
+        println!("carries:           {}", r.carries);
+        println!(
+            "simulated:         {:.2} s in {:.3} s wall",
+            r.sim_seconds, r.wall_seconds
+        );
+        println!("steps per second:  {:.0}", r.steps_per_second);
+        println!("real-time factor:  {:.1}", r.real_time_factor);
+        println!("max stretch:       {:.3} %", r.max_stretch * 100.0);
+        println!(
+            "max penetration:   {:.5} m ({:.1} % of the diameter)",
+            r.max_penetration_m,
+            100.0 * r.max_penetration_m / r.diameter
+        );
+        println!("pass-throughs:     {}", r.pass_throughs);
+    }
+    Ok(())
+}

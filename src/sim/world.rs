@@ -1,0 +1,597 @@
+//! The simulated cell: one rope on a table, its standing end trailing off an edge, a gripper.
+//!
+//! [`World::step`] advances by `dt` in substeps of at most `max_substep` seconds, and more when
+//! anything moves fast: no particle (and no held point) moves more than a quarter diameter in a
+//! substep. Each substep: predict (gravity, damping), place held and pinned particles, gather
+//! contact candidates from the grid, then a few Gauss–Seidel iterations of stretch, bending,
+//! rope contact and table contact, then Coulomb friction (table and rope), velocities, and the
+//! guard that counts any segment that passed through another.
+
+use super::contact::{Grid, V3, crossing_side, pair_friction, project_pair, segment_distance};
+use super::gripper::{Gripper, GripperPose};
+use super::rope::Rope;
+use super::{RopeSpec, SimError};
+use crate::camera::Camera;
+use crate::geometry::P3;
+use crate::knot::{GraphError, KnotGraph};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+/// The table: a slab whose top is the plane z = 0 over `|x| ≤ half_x, |y| ≤ half_y`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Table {
+    pub half_x: f64,
+    pub half_y: f64,
+    pub thickness: f64,
+}
+
+impl Table {
+    /// A table whose edges lie `margin` metres outside what `camera` sees of the table plane,
+    /// so rope trailing off an edge leaves the image at its border.
+    pub fn for_camera(camera: &Camera, margin: f64) -> Table {
+        let a = camera.unproject(&crate::geometry::P2::new(0.0, 0.0), 0.0);
+        let b = camera.unproject(
+            &crate::geometry::P2::new(camera.width as f64, camera.height as f64),
+            0.0,
+        );
+        Table {
+            half_x: (b.x - a.x).abs() / 2.0 + margin,
+            half_y: (b.y - a.y).abs() / 2.0 + margin,
+            thickness: 0.03,
+        }
+    }
+
+    /// The closest point of the slab to `p`.
+    fn closest(&self, p: &V3) -> V3 {
+        V3::new(
+            p.x.clamp(-self.half_x, self.half_x),
+            p.y.clamp(-self.half_y, self.half_y),
+            p.z.clamp(-self.thickness, 0.0),
+        )
+    }
+}
+
+impl Default for Table {
+    fn default() -> Self {
+        Table::for_camera(&Camera::default(), 0.025)
+    }
+}
+
+/// Solver settings.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SimParams {
+    /// Longest substep (s).
+    pub max_substep: f64,
+    /// Gauss–Seidel iterations per substep.
+    pub iterations: usize,
+    /// Gravity (m/s², along −z).
+    pub gravity: f64,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams {
+            max_substep: 0.002,
+            iterations: 2,
+            gravity: 9.81,
+        }
+    }
+}
+
+/// A segment that passed through another, as the guard saw it.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct PassThrough {
+    pub time: f64,
+    pub segment_a: usize,
+    pub segment_b: usize,
+}
+
+/// Running statistics since the world was made (or [`SimStats::reset`]).
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct SimStats {
+    pub substeps: u64,
+    /// Worst segment strain seen at the end of a substep.
+    pub max_stretch: f64,
+    /// Worst overlap of two capsules or of rope into the table (m).
+    pub max_penetration: f64,
+    pub pass_throughs: u64,
+    /// The first few pass-throughs, for diagnosis.
+    pub events: Vec<PassThrough>,
+}
+
+impl SimStats {
+    pub fn reset(&mut self) {
+        *self = SimStats::default();
+    }
+}
+
+/// Which table edge the standing end trails off.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Edge {
+    Bottom,
+    Top,
+    Left,
+    Right,
+}
+
+/// How to make a random starting state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StartOptions {
+    /// The camera the workspace must stay inside (the rope is laid inside its view).
+    pub camera: Camera,
+    /// Segments (None: the preset's default).
+    pub segments: Option<usize>,
+    /// The edge the standing end leaves by (None: chosen by the seed).
+    pub edge: Option<Edge>,
+    /// Settle to rest after laying the rope down.
+    pub settle: bool,
+}
+
+impl Default for StartOptions {
+    fn default() -> Self {
+        StartOptions {
+            camera: Camera::default(),
+            segments: None,
+            edge: None,
+            settle: true,
+        }
+    }
+}
+
+/// The cell: rope, table, gripper, the pinned standing end and the clock.
+#[derive(Clone, Debug)]
+pub struct World {
+    pub rope: Rope,
+    pub table: Table,
+    pub gripper: Gripper,
+    /// Where particle 0 (the standing end) is pinned, if it is.
+    pub anchor: Option<V3>,
+    pub params: SimParams,
+    /// Simulated time (s).
+    pub time: f64,
+    pub stats: SimStats,
+    target: GripperPose,
+    grid: Grid,
+    table_push: Vec<f64>,
+}
+
+impl World {
+    /// A world with the rope laid along `path` (standing end first), pinned there at
+    /// `path[0]` when `pin_standing_end`.
+    pub fn new(
+        spec: RopeSpec,
+        path: &[P3],
+        segments: Option<usize>,
+        table: Table,
+        pin_standing_end: bool,
+    ) -> Result<World, SimError> {
+        spec.validate()?;
+        if path.len() < 2 {
+            return Err(SimError::InvalidSpec(format!(
+                "a rope path needs at least 2 points, got {}",
+                path.len()
+            )));
+        }
+        if let Some((i, _)) = path
+            .iter()
+            .enumerate()
+            .find(|(_, p)| !(p.x.is_finite() && p.y.is_finite() && p.z.is_finite()))
+        {
+            return Err(SimError::InvalidSpec(format!(
+                "rope path point {i} is not finite"
+            )));
+        }
+        let n = segments.unwrap_or_else(|| spec.default_segments());
+        if !(3..=5000).contains(&n) {
+            return Err(SimError::InvalidSpec(format!(
+                "segments must be 3..=5000, got {n}"
+            )));
+        }
+        let mut rope = Rope::along(spec, path, n);
+        let anchor = if pin_standing_end {
+            rope.w[0] = 0.0;
+            Some(rope.x[0])
+        } else {
+            None
+        };
+        let gripper = Gripper::default();
+        Ok(World {
+            table_push: vec![0.0; rope.x.len()],
+            rope,
+            table,
+            target: gripper.pose,
+            gripper,
+            anchor,
+            params: SimParams::default(),
+            time: 0.0,
+            stats: SimStats::default(),
+            grid: Grid::default(),
+        })
+    }
+
+    /// A random unknotted starting state for `seed`: a smooth random curve inside the camera's
+    /// view, the standing end running off a table edge to a pin below it, settled to rest.
+    /// Deterministic for a seed on one machine.
+    pub fn random_start(spec: RopeSpec, seed: u64, opts: &StartOptions) -> Result<World, SimError> {
+        spec.validate()?;
+        let table = Table::for_camera(&opts.camera, 0.025);
+        let path = random_path(&spec, seed, &opts.camera, &table, opts.edge)?;
+        let mut w = World::new(spec, &path, opts.segments, table, true)?;
+        if opts.settle {
+            w.settle();
+        }
+        w.stats.reset();
+        Ok(w)
+    }
+
+    pub fn diameter(&self) -> f64 {
+        self.rope.spec.diameter
+    }
+
+    /// The centreline, standing end first (table frame, m).
+    pub fn centerline(&self) -> Vec<P3> {
+        self.rope.centerline()
+    }
+
+    /// The knot graph of the rope as it lies (over/under by height).
+    pub fn knot_graph(&self) -> Result<KnotGraph, GraphError> {
+        KnotGraph::from_centerline(&self.centerline())
+    }
+
+    /// Sets where the gripper will be at the end of the next [`World::step`]; held rope is
+    /// carried along the straight line (and linear yaw) in between.
+    pub fn set_gripper_pose(&mut self, pose: GripperPose) {
+        self.target = pose;
+    }
+
+    /// The gripper's current pose.
+    pub fn gripper_pose(&self) -> GripperPose {
+        self.gripper.pose
+    }
+
+    /// Closes the fingers: holds the rope between them. Returns how many particles it took
+    /// (0: it closed on nothing).
+    pub fn close_gripper(&mut self) -> usize {
+        if self.gripper.closed {
+            return self.gripper.held.len();
+        }
+        let held = self
+            .gripper
+            .grasp_candidates(&self.rope.x, self.diameter() / 2.0);
+        for (i, _) in &held {
+            self.rope.w[*i] = 0.0;
+        }
+        self.gripper.held = held;
+        self.gripper.closed = true;
+        self.gripper.held.len()
+    }
+
+    /// Opens the fingers: the held rope is released with the gripper's velocity.
+    pub fn open_gripper(&mut self) {
+        for (i, _) in std::mem::take(&mut self.gripper.held) {
+            if self.anchor.is_none() || i != 0 {
+                self.rope.w[i] = self.rope.w_free;
+            }
+        }
+        self.gripper.closed = false;
+    }
+
+    /// Moves the gripper in a straight line to `to` at `speed` m/s (and yaw at most 2 rad/s),
+    /// stepping the world at 100 Hz. Returns the simulated time taken.
+    pub fn move_gripper(&mut self, to: GripperPose, speed: f64) -> f64 {
+        let from = self.gripper.pose;
+        let dist = (to.position - from.position).norm();
+        let t = (dist / speed.max(1e-6)).max((to.yaw - from.yaw).abs() / 2.0);
+        let frame = 0.01;
+        let steps = (t / frame).ceil().max(1.0) as usize;
+        for k in 1..=steps {
+            self.set_gripper_pose(from.lerp(&to, k as f64 / steps as f64));
+            self.step(t / steps as f64);
+        }
+        t
+    }
+
+    /// Steps until the rope is at rest (every free particle slower than 2 mm/s for 0.1 s)
+    /// or `max_seconds` pass. Returns the simulated time it took.
+    pub fn settle_for(&mut self, max_seconds: f64) -> f64 {
+        let start = self.time;
+        let mut calm = 0;
+        while self.time - start < max_seconds {
+            self.step(0.01);
+            let vmax = self
+                .rope
+                .v
+                .iter()
+                .zip(&self.rope.w)
+                .filter(|(_, w)| **w > 0.0)
+                .map(|(v, _)| v.norm())
+                .fold(0.0, f64::max);
+            calm = if vmax < 0.002 { calm + 1 } else { 0 };
+            if calm >= 10 {
+                break;
+            }
+        }
+        self.time - start
+    }
+
+    /// Settles to rest, for at most 5 s of simulated time.
+    pub fn settle(&mut self) -> f64 {
+        self.settle_for(5.0)
+    }
+
+    /// Advances the world by `dt` seconds.
+    pub fn step(&mut self, dt: f64) {
+        if !(dt.is_finite() && dt > 0.0) {
+            return;
+        }
+        let d = self.diameter();
+        let vmax = self
+            .rope
+            .v
+            .iter()
+            .map(|v| v.norm_squared())
+            .fold(0.0, f64::max)
+            .sqrt()
+            + self.params.gravity * dt;
+        let from = self.gripper.pose;
+        let to = self.target;
+        let lever = self.gripper.finger_width / 2.0;
+        let grip_move = (to.position - from.position).norm() + (to.yaw - from.yaw).abs() * lever;
+        let by_time = (dt / self.params.max_substep).ceil();
+        let by_motion = ((vmax * dt + grip_move) / (0.25 * d)).ceil();
+        let n = by_time.max(by_motion).clamp(1.0, 1.0e6) as usize;
+        let h = dt / n as f64;
+        for k in 1..=n {
+            let pose = from.lerp(&to, k as f64 / n as f64);
+            self.substep(h, &pose);
+        }
+        self.gripper.pose = to;
+    }
+
+    fn substep(&mut self, h: f64, pose: &GripperPose) {
+        let spec = &self.rope.spec;
+        let d = spec.diameter;
+        let r = d / 2.0;
+        let l = self.rope.rest;
+        let g = self.params.gravity;
+        let mu_table = spec.friction_table;
+        let mu_self = spec.friction_self;
+        let alpha_tilde = if spec.bending_stiffness > 0.0 {
+            l * l * l / spec.bending_stiffness / (h * h)
+        } else {
+            f64::INFINITY
+        };
+        let rope = &mut self.rope;
+        // Predict.
+        for i in 0..rope.x.len() {
+            rope.x_prev[i] = rope.x[i];
+            if rope.w[i] > 0.0 {
+                rope.v[i].z -= g * h;
+                rope.x[i] += rope.v[i] * h;
+            }
+        }
+        for (i, local) in &self.gripper.held {
+            rope.x[*i] = pose.to_world(&V3::from(*local));
+        }
+        if let Some(a) = self.anchor {
+            rope.x[0] = a;
+        }
+        // Candidates: capsules that can touch within this substep.
+        let min_gap = ((1.6 * d / l).ceil() as usize + 1).max(2);
+        self.grid
+            .gather(&rope.x, &rope.x_prev, min_gap, l + 1.5 * d, 1.5 * d);
+        rope.reset_lambdas();
+        self.table_push.iter_mut().for_each(|p| *p = 0.0);
+        let iters = self.params.iterations.max(1);
+        for it in 0..iters {
+            let last = it + 1 == iters;
+            rope.solve_stretch(it % 2 == 0);
+            if alpha_tilde.is_finite() {
+                rope.solve_bend(alpha_tilde);
+            }
+            rope.solve_stretch(it % 2 == 1);
+            for p in &self.grid.pairs {
+                if let Some((depth, normal, s, t)) = project_pair(&mut rope.x, &rope.w, p, d)
+                    && last
+                    && mu_self > 0.0
+                {
+                    pair_friction(
+                        &mut rope.x,
+                        &rope.x_prev,
+                        &rope.w,
+                        p,
+                        depth,
+                        &normal,
+                        s,
+                        t,
+                        mu_self,
+                    );
+                }
+            }
+            // Table.
+            for i in 0..rope.x.len() {
+                if rope.w[i] <= 0.0 {
+                    continue;
+                }
+                let p = rope.x[i];
+                let inside = p.x.abs() <= self.table.half_x && p.y.abs() <= self.table.half_y;
+                if inside && p.z > -self.table.thickness {
+                    if p.z < r {
+                        self.table_push[i] += r - p.z;
+                        rope.x[i].z = r;
+                    }
+                } else {
+                    let q = self.table.closest(&p);
+                    let diff = p - q;
+                    let dist = diff.norm();
+                    if dist < r && dist > 1e-12 {
+                        rope.x[i] = q + diff * (r / dist);
+                    }
+                }
+            }
+        }
+        // Coulomb friction against the table, at position level: the tangential motion of this
+        // substep is cancelled up to mu times the normal push the table gave.
+        for i in 0..rope.x.len() {
+            let push = self.table_push[i];
+            if push <= 0.0 || rope.w[i] <= 0.0 {
+                continue;
+            }
+            let dx = rope.x[i] - rope.x_prev[i];
+            let tang = V3::new(dx.x, dx.y, 0.0);
+            let tl = tang.norm();
+            if tl <= 1e-15 {
+                continue;
+            }
+            let cut = if tl <= mu_table * push {
+                1.0
+            } else {
+                mu_table * push / tl
+            };
+            rope.x[i] -= tang * cut;
+        }
+        rope.update_velocities(h);
+        self.time += h;
+        self.guard();
+    }
+
+    /// End-of-substep checks: pass-throughs, penetration, stretch.
+    fn guard(&mut self) {
+        let d = self.diameter();
+        let r = d / 2.0;
+        let x = &self.rope.x;
+        let mut pen: f64 = 0.0;
+        for p in &self.grid.pairs {
+            let (i, j) = (p.a as usize, p.b as usize);
+            let dist = segment_distance(&x[i], &x[i + 1], &x[j], &x[j + 1]);
+            pen = pen.max(d - dist);
+            if p.side != 0
+                && let Some(now) = crossing_side(&x[i], &x[i + 1], &x[j], &x[j + 1], 1.5 * d)
+                && now != p.side
+            {
+                self.stats.pass_throughs += 1;
+                if self.stats.events.len() < 16 {
+                    self.stats.events.push(PassThrough {
+                        time: self.time,
+                        segment_a: i,
+                        segment_b: j,
+                    });
+                }
+            }
+        }
+        for p in x {
+            if p.x.abs() <= self.table.half_x && p.y.abs() <= self.table.half_y && p.z > -0.01 {
+                pen = pen.max(r - p.z);
+            }
+        }
+        self.stats.max_penetration = self.stats.max_penetration.max(pen);
+        self.stats.max_stretch = self.stats.max_stretch.max(self.rope.max_stretch());
+        self.stats.substeps += 1;
+    }
+}
+
+/// A random smooth path for the rope: from a pin 3 cm below and 2 cm outside a table edge, up
+/// onto the table and in along a curve of random, smoothly varying curvature that stays inside
+/// the camera's view with a margin and never comes near itself.
+fn random_path(
+    spec: &RopeSpec,
+    seed: u64,
+    camera: &Camera,
+    table: &Table,
+    edge: Option<Edge>,
+) -> Result<Vec<P3>, SimError> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let r = spec.diameter / 2.0;
+    let view = Table::for_camera(camera, 0.0);
+    let margin = 0.03 + spec.diameter;
+    let (vx, vy) = (view.half_x - margin, view.half_y - margin);
+    let ds = 0.002;
+    for _attempt in 0..2000 {
+        let edge = edge.unwrap_or(match rng.random_range(0..4) {
+            0 => Edge::Bottom,
+            1 => Edge::Top,
+            2 => Edge::Left,
+            _ => Edge::Right,
+        });
+        let along: f64 = rng.random_range(-0.6..0.6);
+        // Edge point, outward normal.
+        let (e, out) = match edge {
+            Edge::Bottom => (
+                V3::new(along * table.half_x, -table.half_y, 0.0),
+                V3::new(0.0, -1.0, 0.0),
+            ),
+            Edge::Top => (
+                V3::new(along * table.half_x, table.half_y, 0.0),
+                V3::new(0.0, 1.0, 0.0),
+            ),
+            Edge::Left => (
+                V3::new(-table.half_x, along * table.half_y, 0.0),
+                V3::new(-1.0, 0.0, 0.0),
+            ),
+            Edge::Right => (
+                V3::new(table.half_x, along * table.half_y, 0.0),
+                V3::new(1.0, 0.0, 0.0),
+            ),
+        };
+        let pin = e + out * 0.02 + V3::new(0.0, 0.0, -0.03);
+        let lip = e + V3::new(0.0, 0.0, r);
+        let mut pts = vec![pin, lip];
+        let mut used = (lip - pin).norm();
+        let inward = -out;
+        let mut heading = inward.y.atan2(inward.x) + rng.random_range(-0.5..0.5);
+        let k0: f64 = rng.random_range(-3.0..3.0);
+        let amps: Vec<(f64, f64, f64)> = (1..=3)
+            .map(|k| {
+                (
+                    rng.random_range(-1.0..1.0) * 12.0 / k as f64,
+                    k as f64,
+                    rng.random_range(0.0..std::f64::consts::TAU),
+                )
+            })
+            .collect();
+        let rest = spec.length - used;
+        let mut p = lip;
+        let mut s = 0.0;
+        let mut ok = true;
+        while s < rest {
+            let kappa = k0
+                + amps
+                    .iter()
+                    .map(|(a, k, ph)| a * (std::f64::consts::TAU * k * s / rest + ph).sin())
+                    .sum::<f64>();
+            heading += kappa * ds;
+            p += V3::new(heading.cos(), heading.sin(), 0.0) * ds;
+            s += ds;
+            used += ds;
+            // Past the first few cm the rope must be well inside the view.
+            if s > 0.12 && (p.x.abs() > vx || p.y.abs() > vy) {
+                ok = false;
+                break;
+            }
+            pts.push(p);
+        }
+        if !ok {
+            continue;
+        }
+        // Clearance: points more than 4 d apart along the rope stay 3 d apart in space.
+        let gap = ((4.0 * spec.diameter) / ds).ceil() as usize + 1;
+        let clear2 = (3.0 * spec.diameter).powi(2);
+        let step = 2;
+        let mut clear = true;
+        'outer: for i in (1..pts.len()).step_by(step) {
+            for j in ((i + gap)..pts.len()).step_by(step) {
+                if (pts[i] - pts[j]).norm_squared() < clear2 {
+                    clear = false;
+                    break 'outer;
+                }
+            }
+        }
+        if clear {
+            let _ = used;
+            return Ok(pts.into_iter().map(P3::from).collect());
+        }
+    }
+    Err(SimError::NoStartState { seed })
+}
