@@ -8,6 +8,8 @@ mod compile;
 mod graph;
 mod puma;
 mod sim_controller;
+mod render;
+mod sim_bench;
 
 use clap::{Parser, Subcommand};
 
@@ -33,6 +35,10 @@ pub enum Command {
     Puma(puma::PumaArgs),
     /// Run the simulated PUMA controller (arm only) on a pseudo-terminal and print its path.
     SimController(sim_controller::SimControllerArgs),
+    /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
+    Render(render::RenderArgs),
+    /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
+    SimBench(sim_bench::SimBenchArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -67,6 +73,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Compile(a)) => compile::run(a),
         Some(Command::Puma(a)) => puma::run(a),
         Some(Command::SimController(a)) => sim_controller::run(a),
+        Some(Command::Render(a)) => render::run(a),
+        Some(Command::SimBench(a)) => sim_bench::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()
