@@ -3,6 +3,7 @@
 //! `Result<(), CliError>`; `main` prints the error and sets the exit code.
 
 mod graph;
+mod trace;
 
 use clap::{Parser, Subcommand};
 
@@ -18,6 +19,8 @@ pub struct Cli {
 pub enum Command {
     /// Build the knot graph of a rope file: segments, crossings, signed Gauss code.
     Graph(graph::GraphArgs),
+    /// Trace the rope in a camera image: knot graph, contours, over/under (paper §4.2).
+    Trace(trace::TraceArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -47,6 +50,7 @@ impl CliError {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Some(Command::Graph(a)) => graph::run(a),
+        Some(Command::Trace(a)) => trace::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()

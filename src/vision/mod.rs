@@ -1,1 +1,334 @@
 //! Vision (paper §4.2): from a camera image to the knot graph.
+//!
+//! `trace` thresholds the image on its colour distance from the background, finds the rope
+//! where it leaves the image border, tracks the midline by the paper's parallel edge tracking
+//! to the free end (passing crossings by following the crossing blob to the continuation),
+//! maps the midline to the table through the calibration, builds the knot graph with
+//! `KnotGraph::from_centerline_with`, deciding over/under at each crossing from the depth image
+//! when there is one and from the intensity image otherwise, and attaches each segment's pixel
+//! contour. Nothing here panics on bad input; every failure is a `VisionError`.
+
+pub mod border;
+pub mod calibration;
+pub mod metrics;
+pub mod over_under;
+pub mod overlay;
+pub mod threshold;
+pub mod tracker;
+
+pub use calibration::{Calibration, CalibrationError, PointPair};
+pub use over_under::DepthMap;
+pub use threshold::Channel;
+
+use crate::geometry::{P2, P3, V2, top};
+use crate::knot::{GraphError, KnotGraph, RawCrossing};
+use image::RgbImage;
+use std::time::Instant;
+use tracker::{Stop, Tracker};
+
+/// A traced rope: the knot graph (table frame, with every segment's pixel contour attached),
+/// the midline in pixels from the standing end (on the border) to the free end, and notes.
+#[derive(Clone, Debug)]
+pub struct Traced {
+    pub graph: KnotGraph,
+    /// The midline in pixels, standing end first.
+    pub pixel_path: Vec<P2>,
+    /// Median rope width in pixels.
+    pub width_px: f64,
+    /// The threshold on the colour-distance channel.
+    pub threshold: f32,
+    /// How over/under was decided: `"depth"` or `"intensity"`.
+    pub over_under_source: &'static str,
+    /// Things the caller should know (other blobs ignored, rope leaving the image again, …).
+    pub warnings: Vec<String>,
+    /// Wall-clock time of `trace`, milliseconds.
+    pub ms: f64,
+}
+
+/// Why an image could not be traced.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum VisionError {
+    #[error("cannot read image {path}: {reason}")]
+    Unreadable { path: String, reason: String },
+    #[error("no rope in the image: no pixel stands out from the background colour {background:?}")]
+    NoRope { background: [u8; 3] },
+    #[error(
+        "the rope does not reach the image border, so its standing end cannot be found \
+         (paper §4.2 assumes it trails out of view); largest rope blob near pixel ({u}, {v})"
+    )]
+    NoBorderStart { u: f64, v: f64 },
+    #[error("the depth image is {got_w}×{got_h} but the camera image is {want_w}×{want_h}")]
+    DepthSize {
+        got_w: usize,
+        got_h: usize,
+        want_w: usize,
+        want_h: usize,
+    },
+    #[error(
+        "tracking lost at pixel ({u:.1}, {v:.1}): the rope's continuation could not be told \
+         apart; the partial graph up to there is attached"
+    )]
+    TrackingLost {
+        u: f64,
+        v: f64,
+        partial: Option<Box<Traced>>,
+    },
+    #[error("the traced midline gave no knot graph: {0}")]
+    Graph(#[from] GraphError),
+}
+
+/// Reads an image file as RGB.
+pub fn load_image(path: &std::path::Path) -> Result<RgbImage, VisionError> {
+    image::open(path)
+        .map(|i| i.to_rgb8())
+        .map_err(|e| VisionError::Unreadable {
+            path: path.display().to_string(),
+            reason: e.to_string(),
+        })
+}
+
+/// Reads a depth image (8- or 16-bit grey PNG, smaller = nearer) as a depth map.
+pub fn load_depth(path: &std::path::Path) -> Result<DepthMap, VisionError> {
+    let img = image::open(path).map_err(|e| VisionError::Unreadable {
+        path: path.display().to_string(),
+        reason: e.to_string(),
+    })?;
+    let g = img.to_luma32f();
+    Ok(DepthMap {
+        width: g.width() as usize,
+        height: g.height() as usize,
+        data: g.into_raw(),
+    })
+}
+
+/// Traces the rope in `image` (module docs). `depth`, when given, decides over/under.
+pub fn trace(
+    image: &RgbImage,
+    depth: Option<&DepthMap>,
+    calib: &Calibration,
+) -> Result<Traced, VisionError> {
+    let t0 = Instant::now();
+    let ch = Channel::new(image);
+    if let Some(d) = depth
+        && (d.width != ch.width || d.height != ch.height)
+    {
+        return Err(VisionError::DepthSize {
+            got_w: d.width,
+            got_h: d.height,
+            want_w: ch.width,
+            want_h: ch.height,
+        });
+    }
+    let blobs = metrics::coarse_blobs(&ch, 4);
+    if blobs.is_empty() {
+        return Err(VisionError::NoRope {
+            background: ch.background,
+        });
+    }
+    let runs = border::border_runs(&ch, 2);
+    if runs.is_empty() {
+        let b = &blobs[0];
+        return Err(VisionError::NoBorderStart {
+            u: b.centre.x,
+            v: b.centre.y,
+        });
+    }
+    let mut warnings = Vec::new();
+    // Try the border runs, longest first; keep the first that reaches a free end, else the
+    // longest track.
+    let mut best: Option<tracker::Track> = None;
+    for run in runs.iter().take(4) {
+        let mut tr = Tracker::new(&ch);
+        let Some(t) = tr.track(run) else { continue };
+        let better = match &best {
+            None => true,
+            Some(b) => {
+                let (fe, bfe) = (t.stop == Stop::FreeEnd, b.stop == Stop::FreeEnd);
+                fe && !bfe || fe == bfe && length(&t.path) > length(&b.path)
+            }
+        };
+        let done = t.stop == Stop::FreeEnd;
+        if better {
+            best = Some(t);
+        }
+        if done {
+            break;
+        }
+    }
+    let Some(track) = best else {
+        let r = runs[0];
+        return Err(VisionError::NoBorderStart {
+            u: r.centre.x,
+            v: r.centre.y,
+        });
+    };
+    if runs.len() > 1 {
+        warnings.push(format!(
+            "the rope meets the image border {} times; traced from ({:.0}, {:.0})",
+            runs.len(),
+            track.path[0].x,
+            track.path[0].y
+        ));
+    }
+    let others = metrics::blobs_off_path(&blobs, &track.path, 4);
+    if !others.is_empty() {
+        warnings.push(format!(
+            "{} other blob(s) ignored (largest near pixel ({:.0}, {:.0})); traced the one \
+             leaving the border at ({:.0}, {:.0})",
+            others.len(),
+            others[0].x,
+            others[0].y,
+            track.path[0].x,
+            track.path[0].y
+        ));
+    }
+    if let Stop::Border(p) = track.stop {
+        warnings.push(format!(
+            "the rope leaves the image again near ({:.0}, {:.0}); the free end is out of view",
+            p.x, p.y
+        ));
+    }
+    let traced = build(
+        &ch,
+        depth,
+        calib,
+        track.path.clone(),
+        track.width,
+        warnings,
+        t0,
+    )?;
+    match track.stop {
+        Stop::Lost(p) => Err(VisionError::TrackingLost {
+            u: p.x,
+            v: p.y,
+            partial: Some(Box::new(traced)),
+        }),
+        _ => Ok(traced),
+    }
+}
+
+fn length(p: &[P2]) -> f64 {
+    p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
+/// A pixel polyline with arc length, for sampling strands near a crossing.
+struct PixelPath<'a> {
+    pts: &'a [P2],
+    cum: Vec<f64>,
+}
+
+impl<'a> PixelPath<'a> {
+    fn new(pts: &'a [P2]) -> Self {
+        let mut cum = Vec::with_capacity(pts.len());
+        let mut acc = 0.0;
+        for (i, p) in pts.iter().enumerate() {
+            if i > 0 {
+                acc += (p - pts[i - 1]).norm();
+            }
+            cum.push(acc);
+        }
+        PixelPath { pts, cum }
+    }
+    fn at(&self, s: f64) -> P2 {
+        let n = self.pts.len();
+        if n == 0 {
+            return P2::origin();
+        }
+        let s = s.clamp(0.0, self.cum[n - 1]);
+        let i = self.cum.partition_point(|&c| c <= s).clamp(1, n.max(2) - 1);
+        let (a, b) = (self.cum[i - 1], self.cum[i.min(n - 1)]);
+        let f = if b > a { (s - a) / (b - a) } else { 0.0 };
+        self.pts[i - 1] + (self.pts[i.min(n - 1)] - self.pts[i - 1]) * f
+    }
+}
+
+fn build(
+    ch: &Channel,
+    depth: Option<&DepthMap>,
+    calib: &Calibration,
+    pixel_path: Vec<P2>,
+    width: f64,
+    warnings: Vec<String>,
+    t0: Instant,
+) -> Result<Traced, VisionError> {
+    let table: Vec<P3> = pixel_path
+        .iter()
+        .map(|p| {
+            let t = calib.to_table(*p);
+            P3::new(t.x, t.y, 0.0)
+        })
+        .collect();
+    let pp = PixelPath::new(&pixel_path);
+    let table_len: f64 = table.windows(2).map(|w| (w[1] - w[0]).norm()).sum();
+    let px_len = *pp.cum.last().unwrap_or(&0.0);
+    let scale = if table_len > 0.0 {
+        px_len / table_len
+    } else {
+        1.0
+    };
+    let dir_px = |s: f64| {
+        let d = pp.at(s + 1.0) - pp.at(s - 1.0);
+        if d.norm() > 1e-9 {
+            d / d.norm()
+        } else {
+            V2::new(1.0, 0.0)
+        }
+    };
+    let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
+        let (s1, s2) = (r.first_arc_length * scale, r.second_arc_length * scale);
+        let f1 = |t: f64| pp.at(s1 + t);
+        let f2 = |t: f64| pp.at(s2 + t);
+        let dirs = (dir_px(s1), dir_px(s2));
+        if let Some(d) = depth
+            && let Some(first) = over_under::first_over_by_depth(d, width, &f1, &f2, dirs)
+        {
+            return Ok(first);
+        }
+        Ok(over_under::first_over_by_intensity(
+            ch, width, &f1, &f2, dirs,
+        ))
+    };
+    let mut graph = KnotGraph::from_centerline_with(&table, &rule)?;
+    graph.attach_pixels(|p| Some(calib.to_pixel(top(p))));
+    Ok(Traced {
+        graph,
+        pixel_path,
+        width_px: width,
+        threshold: ch.threshold,
+        over_under_source: if depth.is_some() {
+            "depth"
+        } else {
+            "intensity"
+        },
+        warnings,
+        ms: t0.elapsed().as_secs_f64() * 1e3,
+    })
+}
+
+impl Traced {
+    /// The document of `knotwork trace --json` (docs/formats.md).
+    pub fn to_json(&self, calib: &Calibration) -> serde_json::Value {
+        let r = |x: f64| (x * 100.0).round() / 100.0;
+        serde_json::json!({
+            "segments": self.graph.segments.iter().map(|s| serde_json::json!({
+                "index": s.index,
+                "pixels": s.pixels.as_deref().unwrap_or(&[]).iter().map(|p| [r(p.x), r(p.y)]).collect::<Vec<_>>(),
+            })).collect::<Vec<_>>(),
+            "crossings": self.graph.crossings.iter().map(|c| {
+                let p = calib.to_pixel(c.at);
+                serde_json::json!({
+                    "id": c.id,
+                    "at_px": [r(p.x), r(p.y)],
+                    "over": c.over,
+                    "under": c.under,
+                    "sign": c.sign,
+                })
+            }).collect::<Vec<_>>(),
+            "gauss_code": self.graph.gauss_code(),
+            "width_px": r(self.width_px),
+            "over_under_from": self.over_under_source,
+            "warnings": self.warnings,
+            "ms": (self.ms * 1000.0).round() / 1000.0,
+        })
+    }
+}

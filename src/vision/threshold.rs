@@ -1,0 +1,200 @@
+//! Thresholding (paper §4.2: "an image from the overhead camera is thresholded to create a
+//! binary image of rope and background").
+//!
+//! The rope may be any colour on any uniform background, so the channel thresholded is the
+//! colour distance from the background colour, which is estimated as the per-channel median of
+//! the image border (the rope covers only a small part of the border: it leaves the image
+//! once). The threshold is Otsu's on that channel, from a subsampled histogram. The binary
+//! image is never materialised: the tracker asks `inside` of the channel, so only pixels near
+//! the rope are ever classified, and edges are located to a fraction of a pixel by bilinear
+//! interpolation of the channel.
+
+use crate::geometry::P2;
+use image::RgbImage;
+
+/// The colour-distance channel of an image, one byte per pixel.
+#[derive(Clone, Debug)]
+pub struct Channel {
+    pub width: usize,
+    pub height: usize,
+    pub data: Vec<u8>,
+    /// Otsu threshold on `data`: rope where the value is above it.
+    pub threshold: f32,
+    /// The estimated background colour.
+    pub background: [u8; 3],
+}
+
+impl Channel {
+    /// Builds the channel and its threshold.
+    pub fn new(image: &RgbImage) -> Channel {
+        let (w, h) = (image.width() as usize, image.height() as usize);
+        let background = border_median(image);
+        let raw = image.as_raw();
+        let mut data = vec![0u8; w * h];
+        let [br, bg, bb] = background.map(|c| c as i16);
+        for (d, px) in data.iter_mut().zip(raw.chunks_exact(3)) {
+            let dr = (px[0] as i16 - br).abs();
+            let dg = (px[1] as i16 - bg).abs();
+            let db = (px[2] as i16 - bb).abs();
+            *d = dr.max(dg).max(db) as u8;
+        }
+        // Otsu on every other pixel of every other row: a quarter of the work, the same level.
+        let mut hist = [0u32; 256];
+        for y in (0..h).step_by(2) {
+            for x in (0..w).step_by(2) {
+                hist[data[y * w + x] as usize] += 1;
+            }
+        }
+        let threshold = otsu(&hist) as f32 + 0.5;
+        Channel {
+            width: w,
+            height: h,
+            data,
+            threshold,
+            background,
+        }
+    }
+
+    /// The channel value at an integer pixel (0 outside the image: outside is background).
+    #[inline]
+    pub fn at(&self, x: i64, y: i64) -> f32 {
+        if x < 0 || y < 0 || x >= self.width as i64 || y >= self.height as i64 {
+            0.0
+        } else {
+            self.data[y as usize * self.width + x as usize] as f32
+        }
+    }
+
+    /// Bilinear value at a sub-pixel position (pixel centres at integer coordinates).
+    #[inline]
+    pub fn sample(&self, p: P2) -> f32 {
+        let (fx, fy) = (p.x.floor(), p.y.floor());
+        let (x, y) = (fx as i64, fy as i64);
+        let (tx, ty) = ((p.x - fx) as f32, (p.y - fy) as f32);
+        if x >= 0 && y >= 0 && x + 1 < self.width as i64 && y + 1 < self.height as i64 {
+            let i = y as usize * self.width + x as usize;
+            let d = &self.data;
+            let a = d[i] as f32 + (d[i + 1] as f32 - d[i] as f32) * tx;
+            let b = d[i + self.width] as f32
+                + (d[i + self.width + 1] as f32 - d[i + self.width] as f32) * tx;
+            a + (b - a) * ty
+        } else {
+            let a = self.at(x, y) + (self.at(x + 1, y) - self.at(x, y)) * tx;
+            let b = self.at(x, y + 1) + (self.at(x + 1, y + 1) - self.at(x, y + 1)) * tx;
+            a + (b - a) * ty
+        }
+    }
+
+    /// Whether a sub-pixel position is rope.
+    #[inline]
+    pub fn inside(&self, p: P2) -> bool {
+        self.sample(p) > self.threshold
+    }
+
+    /// Whether an integer pixel is rope.
+    #[inline]
+    pub fn inside_px(&self, x: i64, y: i64) -> bool {
+        self.at(x, y) > self.threshold
+    }
+
+    /// Whether a point lies inside the image rectangle (pixel centres span 0..w-1).
+    pub fn contains(&self, p: P2) -> bool {
+        p.x >= 0.0
+            && p.y >= 0.0
+            && p.x <= (self.width - 1) as f64
+            && p.y <= (self.height - 1) as f64
+    }
+}
+
+/// Per-channel median of the border pixels.
+fn border_median(image: &RgbImage) -> [u8; 3] {
+    let (w, h) = (image.width(), image.height());
+    let mut hist = [[0u32; 256]; 3];
+    let mut n = 0u32;
+    let mut add = |x: u32, y: u32| {
+        let p = image.get_pixel(x, y).0;
+        for c in 0..3 {
+            hist[c][p[c] as usize] += 1;
+        }
+        n += 1;
+    };
+    for x in 0..w {
+        add(x, 0);
+        if h > 1 {
+            add(x, h - 1);
+        }
+    }
+    for y in 1..h.saturating_sub(1) {
+        add(0, y);
+        if w > 1 {
+            add(w - 1, y);
+        }
+    }
+    let mut out = [0u8; 3];
+    for c in 0..3 {
+        let mut acc = 0;
+        for (v, &k) in hist[c].iter().enumerate() {
+            acc += k;
+            if 2 * acc >= n {
+                out[c] = v as u8;
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// Otsu's threshold of a histogram: the level maximising the between-class variance.
+pub fn otsu(hist: &[u32; 256]) -> u8 {
+    let total: f64 = hist.iter().map(|&k| k as f64).sum();
+    if total == 0.0 {
+        return 128;
+    }
+    let sum_all: f64 = hist
+        .iter()
+        .enumerate()
+        .map(|(i, &k)| i as f64 * k as f64)
+        .sum();
+    let (mut w0, mut sum0) = (0.0, 0.0);
+    let (mut best, mut best_var) = (0u8, -1.0);
+    for (t, &k) in hist.iter().enumerate() {
+        w0 += k as f64;
+        sum0 += t as f64 * k as f64;
+        let w1 = total - w0;
+        if w0 == 0.0 || w1 == 0.0 {
+            continue;
+        }
+        let m0 = sum0 / w0;
+        let m1 = (sum_all - sum0) / w1;
+        let var = w0 * w1 * (m0 - m1) * (m0 - m1);
+        if var > best_var {
+            best_var = var;
+            best = t as u8;
+        }
+    }
+    best
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn otsu_splits_two_modes() {
+        let mut h = [0u32; 256];
+        h[10] = 1000;
+        h[200] = 30;
+        let t = otsu(&h);
+        assert!((10..200).contains(&t), "{t}");
+    }
+
+    #[test]
+    fn channel_is_distance_from_the_border_colour() {
+        let mut img = RgbImage::from_pixel(20, 10, image::Rgb([20, 30, 40]));
+        img.put_pixel(10, 5, image::Rgb([220, 100, 140]));
+        let c = Channel::new(&img);
+        assert_eq!(c.background, [20, 30, 40]);
+        assert_eq!(c.at(10, 5), 200.0);
+        assert!(c.inside_px(10, 5) && !c.inside_px(3, 3));
+    }
+}

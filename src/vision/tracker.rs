@@ -1,0 +1,519 @@
+//! The paper's tracker (§4.2): parallel tracking of the two rope edges from the border to the
+//! free end, with crossings passed by following the crossing blob to the continuation.
+//!
+//! Two edge points, one on each side of the rope, are advanced along their borders; the one
+//! that lags (the smaller projection on the midline direction) is always the one advanced, so
+//! the cross-section between them stays roughly perpendicular and "shimmies" along the rope.
+//! Each advanced point is snapped back onto its border by a search along the normal, with the
+//! border located to a fraction of a pixel where the interpolated channel crosses the
+//! threshold. The midline is the sequence of cross-section midpoints.
+//!
+//! When the cross-section becomes much wider than the rope, or an edge runs away (the other
+//! strand of a crossing joins this one) or vanishes (the end, or noise), the tracker stops and
+//! looks ahead past the blob on arcs of growing radius centred on the last good midpoint, in
+//! a window around the direction predicted from the rope's current curvature. The continuation
+//! is the first rope run on such an arc that is about one rope width wide, separated from the
+//! other strands and nearest the prediction: the strand that bends least. This is how a
+//! nearly parallel crossing is passed: the merged strands are followed until they separate.
+//! The midline through the blob is a cubic Hermite curve matching both directions. When no
+//! rope lies ahead at all, the rope has ended: the free end.
+
+use super::border::BorderRun;
+use super::threshold::Channel;
+use crate::geometry::{P2, V2};
+
+/// Why tracking stopped.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stop {
+    /// The free end was found inside the image.
+    FreeEnd,
+    /// The rope ran out of the image again here.
+    Border(P2),
+    /// The continuation could not be told apart here.
+    Lost(P2),
+}
+
+/// The tracked midline in pixels, from the border to where tracking stopped.
+#[derive(Clone, Debug)]
+pub struct Track {
+    pub path: Vec<P2>,
+    pub stop: Stop,
+    /// Typical rope width in pixels (median of the measured cross-sections).
+    pub width: f64,
+    /// Blobs passed (crossings, or noise bridged), as (entry, exit) midpoints.
+    pub blobs: Vec<(P2, P2)>,
+}
+
+#[inline]
+fn perp(d: V2) -> V2 {
+    V2::new(-d.y, d.x)
+}
+
+#[inline]
+fn rot(d: V2, a: f64) -> V2 {
+    let (s, c) = a.sin_cos();
+    V2::new(c * d.x - s * d.y, s * d.x + c * d.y)
+}
+
+/// Outcome of snapping a point onto the rope border along a normal.
+enum Snap {
+    At(P2),
+    /// Still rope after the outward search distance: another strand joins here.
+    Open,
+    /// No rope within the inward search distance: the rope ends or breaks.
+    Gone,
+}
+
+pub struct Tracker<'a> {
+    ch: &'a Channel,
+    /// Expected rope width (px), updated as the rope is tracked.
+    w: f64,
+    widths: Vec<f32>,
+    max_points: usize,
+}
+
+/// A cross-section: the two edge points, left of the direction first.
+#[derive(Clone, Copy, Debug)]
+struct Section {
+    l: P2,
+    r: P2,
+    d: V2,
+}
+
+impl Section {
+    fn mid(&self) -> P2 {
+        P2::from((self.l.coords + self.r.coords) * 0.5)
+    }
+    fn width(&self) -> f64 {
+        (self.r - self.l).norm()
+    }
+}
+
+impl<'a> Tracker<'a> {
+    pub fn new(ch: &'a Channel) -> Self {
+        let max_points = 8 * (ch.width + ch.height) * 4;
+        Tracker {
+            ch,
+            w: 0.0,
+            widths: Vec::new(),
+            max_points,
+        }
+    }
+
+    /// Where along `p + t·n` the channel crosses the threshold going outward, searching from
+    /// `t = 0` outward up to `out` or inward up to `inn`.
+    fn snap(&self, p: P2, n: V2, out: f64, inn: f64) -> Snap {
+        let th = self.ch.threshold;
+        let step = 0.5;
+        let f0 = self.ch.sample(p) - th;
+        if f0 > 0.0 {
+            let (mut t, mut fp) = (0.0, f0);
+            while t < out {
+                let t2 = t + step;
+                let f = self.ch.sample(p + n * t2) - th;
+                if f <= 0.0 {
+                    let te = t + step * (fp / (fp - f)) as f64;
+                    return Snap::At(p + n * te);
+                }
+                t = t2;
+                fp = f;
+            }
+            Snap::Open
+        } else {
+            let (mut t, mut fp) = (0.0, f0);
+            while t < inn {
+                let t2 = t + step;
+                let f = self.ch.sample(p - n * t2) - th;
+                if f > 0.0 {
+                    let te = t + step * (fp / (fp - f)) as f64;
+                    return Snap::At(p - n * te);
+                }
+                t = t2;
+                fp = f;
+            }
+            Snap::Gone
+        }
+    }
+
+    /// The cross-section through `p` perpendicular to `d`, searching up to `reach` each way.
+    fn section(&self, p: P2, d: V2, reach: f64) -> Option<Section> {
+        if !self.ch.inside(p) {
+            return None;
+        }
+        let n = perp(d);
+        let l = match self.snap(p, n, reach, 0.0) {
+            Snap::At(q) => q,
+            _ => return None,
+        };
+        let r = match self.snap(p, -n, reach, 0.0) {
+            Snap::At(q) => q,
+            _ => return None,
+        };
+        Some(Section { l, r, d })
+    }
+
+    /// The narrowest cross-section through `p` for directions within `span` of `d`, re-centred
+    /// on its midpoint: the rope's direction is the one across which it is narrowest.
+    fn acquire(&self, p: P2, d: V2, span: f64, reach: f64) -> Option<Section> {
+        let mut best: Option<(f64, Section)> = None;
+        let try_dir = |a: f64, best: &mut Option<(f64, Section)>| {
+            let dd = rot(d, a);
+            if let Some(s) = self.section(p, dd, reach) {
+                let w = s.width();
+                if best.as_ref().is_none_or(|b| w < b.0) {
+                    *best = Some((w, s));
+                }
+            }
+        };
+        let coarse = 4f64.to_radians();
+        let k = (span / coarse).ceil() as i32;
+        for i in -k..=k {
+            try_dir(i as f64 * coarse, &mut best);
+        }
+        let (_, s0) = best?;
+        let base = s0.d;
+        let mut best2: Option<(f64, Section)> = None;
+        for i in -4..=4 {
+            let a = i as f64 * 1f64.to_radians();
+            let dd = rot(base, a);
+            if let Some(s) = self.section(p, dd, reach) {
+                let w = s.width();
+                if best2.as_ref().is_none_or(|b| w < b.0) {
+                    best2 = Some((w, s));
+                }
+            }
+        }
+        let (_, s1) = best2?;
+        // Re-centre: the section through its own midpoint.
+        self.section(s1.mid(), s1.d, reach).or(Some(s1))
+    }
+
+    /// Tracks from a border run to the free end.
+    pub fn track(&mut self, run: &BorderRun) -> Option<Track> {
+        let reach0 = (self.ch.width.max(self.ch.height) as f64 / 8.0).max(8.0);
+        let p0 = run.centre + run.inward * 1.5;
+        let s0 = self.acquire(p0, run.inward, 80f64.to_radians(), reach0)?;
+        self.w = s0.width().max(1.0);
+        // Step in by a width, where the border no longer truncates the sections.
+        let p1 = s0.mid() + s0.d * self.w.max(2.0);
+        let s1 = self
+            .acquire(p1, s0.d, 35f64.to_radians(), 2.0 * self.w + 2.0)
+            .unwrap_or(s0);
+        self.w = s1.width().max(1.0);
+        // The midline starts on the border, on the line back along the rope's direction.
+        let m1 = s1.mid();
+        let start = back_to_border(self.ch, m1, -s1.d);
+        let mut path = vec![start];
+        let mut blobs = Vec::new();
+        let mut sec = s1;
+        loop {
+            let event = self.follow(&mut sec, &mut path);
+            let last = *path.last().unwrap_or(&start);
+            match event {
+                Event::Border => {
+                    path.push(back_to_border(self.ch, last, sec.d));
+                    return Some(self.finish(path, Stop::Border(last), blobs));
+                }
+                Event::Limit => return Some(self.finish(path, Stop::Lost(last), blobs)),
+                Event::Blob => {
+                    let d0 = self.direction(&path, 0.6 * self.w).unwrap_or(sec.d);
+                    let kappa = self.curvature(&path);
+                    match self.exit(last, d0, kappa) {
+                        Exit::Continue(s) => {
+                            let m = s.mid();
+                            hermite(&mut path, last, d0, m, s.d);
+                            blobs.push((last, m));
+                            sec = s;
+                        }
+                        Exit::End => {
+                            self.end_cap(&mut path, d0);
+                            return Some(self.finish(path, Stop::FreeEnd, blobs));
+                        }
+                        Exit::Ambiguous => {
+                            return Some(self.finish(path, Stop::Lost(last), blobs));
+                        }
+                    }
+                }
+            }
+            if path.len() > self.max_points {
+                let last = *path.last().unwrap_or(&start);
+                return Some(self.finish(path, Stop::Lost(last), blobs));
+            }
+        }
+    }
+
+    fn finish(&self, path: Vec<P2>, stop: Stop, blobs: Vec<(P2, P2)>) -> Track {
+        let mut ws = self.widths.clone();
+        let width = if ws.is_empty() {
+            self.w
+        } else {
+            let k = ws.len() / 2;
+            ws.select_nth_unstable_by(k, |a, b| a.total_cmp(b));
+            ws[k] as f64
+        };
+        Track {
+            path,
+            stop,
+            width,
+            blobs,
+        }
+    }
+
+    /// Parallel edge tracking until something other than plain rope is met.
+    fn follow(&mut self, sec: &mut Section, path: &mut Vec<P2>) -> Event {
+        let h = 1.0;
+        let mut last_emit = *path.last().unwrap_or(&sec.mid());
+        let mut good = 0usize;
+        let mut iterations = 0usize;
+        loop {
+            iterations += 1;
+            if iterations > 4 * self.max_points {
+                return Event::Limit;
+            }
+            let m = sec.mid();
+            let nl = perp(sec.d);
+            let adv_left = (sec.l - m).dot(&sec.d) <= (sec.r - m).dot(&sec.d);
+            let (e, nout) = if adv_left { (sec.l, nl) } else { (sec.r, -nl) };
+            let w = self.w;
+            let snapped = self.snap(e + sec.d * h, nout, 0.45 * w + 1.0, 0.6 * w + 1.0);
+            let q = match snapped {
+                Snap::At(q) => q,
+                Snap::Open | Snap::Gone => return Event::Blob,
+            };
+            if adv_left {
+                sec.l = q;
+            } else {
+                sec.r = q;
+            }
+            let width = sec.width();
+            if width > 1.45 * w + 1.0 || width < 0.45 * w {
+                return Event::Blob;
+            }
+            let m2 = sec.mid();
+            if !self.ch.contains(m2) {
+                return Event::Border;
+            }
+            if (m2 - last_emit).norm() >= 0.7 {
+                // A midpoint counts once the section is about perpendicular to the rope.
+                let skew = (sec.r - sec.l).dot(&sec.d).abs();
+                if skew < 1.5 {
+                    path.push(m2);
+                    last_emit = m2;
+                    good += 1;
+                    if good > 2 && (0.7 * w..1.3 * w).contains(&width) {
+                        self.widths.push(width as f32);
+                        self.w = 0.97 * self.w + 0.03 * width;
+                    }
+                    if let Some(d) = self.direction(path, (0.5 * w).max(3.0)) {
+                        sec.d = d;
+                    }
+                }
+            }
+            if path.len() > self.max_points {
+                return Event::Limit;
+            }
+        }
+    }
+
+    /// Direction of the midline over its last `span` pixels.
+    fn direction(&self, path: &[P2], span: f64) -> Option<V2> {
+        let last = *path.last()?;
+        let mut acc = 0.0;
+        for k in (0..path.len() - 1).rev() {
+            acc += (path[k + 1] - path[k]).norm();
+            if acc >= span {
+                let d = last - path[k];
+                return (d.norm() > 1e-9).then(|| d / d.norm());
+            }
+        }
+        None
+    }
+
+    /// Mean curvature (rad/px, counterclockwise in image axes positive) over the last two
+    /// rope widths, clamped so a prediction never bends tighter than the rope can.
+    fn curvature(&self, path: &[P2]) -> f64 {
+        let span = 1.2 * self.w;
+        let n = path.len();
+        if n < 3 {
+            return 0.0;
+        }
+        // Find points one and two spans back.
+        let mut acc = 0.0;
+        let mut idx = Vec::new();
+        for k in (0..n - 1).rev() {
+            acc += (path[k + 1] - path[k]).norm();
+            if idx.is_empty() && acc >= span || idx.len() == 1 && acc >= 2.0 * span {
+                idx.push(k);
+            }
+            if idx.len() == 2 {
+                break;
+            }
+        }
+        if idx.len() < 2 {
+            return 0.0;
+        }
+        let (a, b, c) = (path[idx[1]], path[idx[0]], path[n - 1]);
+        let (u, v) = (b - a, c - b);
+        let turn = (u.x * v.y - u.y * v.x).atan2(u.dot(&v));
+        let k = turn / (0.5 * (u.norm() + v.norm())).max(1e-9);
+        let kmax = 1.0 / (2.0 * self.w);
+        k.clamp(-kmax, kmax)
+    }
+
+    /// Looks past a blob for the continuation.
+    fn exit(&self, m0: P2, d0: V2, kappa: f64) -> Exit {
+        let w = self.w;
+        let th = self.ch.threshold;
+        let window = 80f64.to_radians();
+        let mut r = 0.8 * w + 1.0;
+        let r_max = 14.0 * w + 4.0;
+        let mut saw_rope = false;
+        while r <= r_max {
+            let pred = kappa * r * 0.5;
+            let centre = rot(d0, pred);
+            let da = (0.7 / r).min(0.05);
+            let k = (window / da).ceil() as i32;
+            // Runs of rope along the arc: (first index, last index).
+            let mut runs: Vec<(i32, i32)> = Vec::new();
+            let mut open: Option<i32> = None;
+            for i in -k..=k {
+                let p = m0 + rot(centre, i as f64 * da) * r;
+                let inside = self.ch.contains(p) && self.ch.sample(p) > th;
+                match (inside, open) {
+                    (true, None) => open = Some(i),
+                    (false, Some(s)) => {
+                        runs.push((s, i - 1));
+                        open = None;
+                    }
+                    _ => {}
+                }
+            }
+            if let Some(s) = open {
+                runs.push((s, k));
+            }
+            runs.retain(|&(a, b)| (b - a + 1) as f64 * da * r >= 0.3 * w);
+            if runs.is_empty() {
+                // Nothing ahead: the rope ended (possibly on top of another strand).
+                return if saw_rope && r > 2.5 * w {
+                    Exit::Ambiguous
+                } else {
+                    Exit::End
+                };
+            }
+            saw_rope = true;
+            // The run nearest the predicted direction.
+            let dist = |&(a, b): &(i32, i32)| {
+                if a <= 0 && b >= 0 {
+                    0
+                } else {
+                    a.abs().min(b.abs())
+                }
+            };
+            if let Some(&(a, b)) = runs.iter().min_by_key(|run| dist(run)) {
+                let arc = (b - a + 1) as f64 * da * r;
+                let clear = a > -k && b < k;
+                if clear && arc <= 1.6 * w + 1.0 && dist(&(a, b)) as f64 * da <= 50f64.to_radians()
+                {
+                    let mid = (a + b) as f64 * 0.5 * da;
+                    let p = m0 + rot(centre, mid) * r;
+                    let chord = rot(centre, mid);
+                    if let Some(s) = self.acquire(p, chord, 35f64.to_radians(), 1.5 * w + 2.0) {
+                        let sw = s.width();
+                        if (0.6 * w..1.4 * w + 1.0).contains(&sw) && s.d.dot(&chord) > 0.0 {
+                            return Exit::Continue(s);
+                        }
+                    }
+                }
+            }
+            r += 0.5 * w.max(2.0);
+        }
+        Exit::Ambiguous
+    }
+
+    /// Puts the free end of the midline half a width inside the rope's tip (the centre of the
+    /// end cap), where a round-capped rope of this width ends at the tip.
+    fn end_cap(&self, path: &mut Vec<P2>, d0: V2) {
+        let Some(&last) = path.last() else { return };
+        let mut t = 0.0;
+        while t < 3.0 * self.w && self.ch.contains(last + d0 * t) && self.ch.inside(last + d0 * t) {
+            t += 0.5;
+        }
+        let tip_t = t - 0.25;
+        let target = tip_t - 0.5 * self.w;
+        if target > 0.5 {
+            let mut s = 1.0;
+            while s < target {
+                path.push(last + d0 * s);
+                s += 1.0;
+            }
+            path.push(last + d0 * target);
+        } else if target < 0.0 {
+            // Trim back along the path by the overshoot.
+            let mut need = -target;
+            while path.len() > 2 && need > 0.0 {
+                let n = path.len();
+                let seg = (path[n - 1] - path[n - 2]).norm();
+                if seg <= need {
+                    path.pop();
+                    need -= seg;
+                } else {
+                    let dir = (path[n - 2] - path[n - 1]) / seg;
+                    path[n - 1] += dir * need;
+                    need = 0.0;
+                }
+            }
+        }
+    }
+}
+
+enum Event {
+    Blob,
+    Border,
+    Limit,
+}
+
+enum Exit {
+    Continue(Section),
+    End,
+    Ambiguous,
+}
+
+/// Where the ray `p + t·d` (t ≥ 0) leaves the image rectangle.
+fn back_to_border(ch: &Channel, p: P2, d: V2) -> P2 {
+    let (wx, wy) = ((ch.width - 1) as f64, (ch.height - 1) as f64);
+    let mut t = f64::INFINITY;
+    if d.x > 1e-9 {
+        t = t.min((wx - p.x) / d.x);
+    } else if d.x < -1e-9 {
+        t = t.min(-p.x / d.x);
+    }
+    if d.y > 1e-9 {
+        t = t.min((wy - p.y) / d.y);
+    } else if d.y < -1e-9 {
+        t = t.min(-p.y / d.y);
+    }
+    if !t.is_finite() || t < 0.0 {
+        return p;
+    }
+    let q = p + d * t;
+    P2::new(q.x.clamp(0.0, wx), q.y.clamp(0.0, wy))
+}
+
+/// Appends a cubic Hermite curve from `a` (direction `da`) to `b` (direction `db`), ~1 px
+/// apart, ending at `b`.
+fn hermite(path: &mut Vec<P2>, a: P2, da: V2, b: P2, db: V2) {
+    let len = (b - a).norm();
+    let n = len.ceil().max(1.0) as usize;
+    let (ta, tb) = (da * len, db * len);
+    for i in 1..=n {
+        let t = i as f64 / n as f64;
+        let (t2, t3) = (t * t, t * t * t);
+        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+        let h10 = t3 - 2.0 * t2 + t;
+        let h01 = -2.0 * t3 + 3.0 * t2;
+        let h11 = t3 - t2;
+        path.push(P2::from(
+            a.coords * h00 + ta * h10 + b.coords * h01 + tb * h11,
+        ));
+    }
+}
