@@ -4,6 +4,8 @@
 
 mod graph;
 mod trace;
+mod render;
+mod sim_bench;
 
 use clap::{Parser, Subcommand};
 
@@ -21,6 +23,10 @@ pub enum Command {
     Graph(graph::GraphArgs),
     /// Trace the rope in a camera image: knot graph, contours, over/under (paper §4.2).
     Trace(trace::TraceArgs),
+    /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
+    Render(render::RenderArgs),
+    /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
+    SimBench(sim_bench::SimBenchArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -51,6 +57,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Some(Command::Graph(a)) => graph::run(a),
         Some(Command::Trace(a)) => trace::run(a),
+        Some(Command::Render(a)) => render::run(a),
+        Some(Command::SimBench(a)) => sim_bench::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()
