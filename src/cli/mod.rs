@@ -7,9 +7,10 @@ mod check;
 mod compile;
 mod graph;
 mod puma;
-mod sim_controller;
 mod render;
 mod sim_bench;
+mod sim_controller;
+mod trace;
 
 use clap::{Parser, Subcommand};
 
@@ -35,6 +36,8 @@ pub enum Command {
     Puma(puma::PumaArgs),
     /// Run the simulated PUMA controller (arm only) on a pseudo-terminal and print its path.
     SimController(sim_controller::SimControllerArgs),
+    /// Trace the rope in a camera image: knot graph, contours, over/under (paper §4.2).
+    Trace(trace::TraceArgs),
     /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
     Render(render::RenderArgs),
     /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
@@ -73,6 +76,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Compile(a)) => compile::run(a),
         Some(Command::Puma(a)) => puma::run(a),
         Some(Command::SimController(a)) => sim_controller::run(a),
+        Some(Command::Trace(a)) => trace::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::SimBench(a)) => sim_bench::run(a),
         None => {

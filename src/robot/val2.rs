@@ -566,7 +566,11 @@ pub fn parse_reply_line(
             got: echo.to_string(),
         });
     }
-    let rest: Vec<&str> = rest.iter().copied().filter(|l| !l.trim().is_empty()).collect();
+    let rest: Vec<&str> = rest
+        .iter()
+        .copied()
+        .filter(|l| !l.trim().is_empty())
+        .collect();
     if let Some(err) = rest.iter().find_map(|l| {
         let t = l.trim();
         (t.len() >= 2 && t.starts_with('*') && t.ends_with('*'))
