@@ -148,14 +148,14 @@ fn compile_figure7_writes_a_parametric_program_that_checks() {
     assert_eq!(code, 0, "{err}");
     assert!(
         stdout.contains(
-            "33 parametric commands; intended Gauss code O1+ U2+ O3- U4- O2+ U1+ O4- U3-"
+            "35 parametric commands; intended Gauss code O1+ U2+ O3- U4- O2+ U1+ O4- U3-"
         ),
         "{stdout}"
     );
     let (code, stdout, err) = knotwork(&["check", &out.display().to_string()]);
     assert_eq!(code, 0, "{err}");
     assert!(
-        stdout.contains("ok, 33 commands (8 grasp, 8 move, 8 drop, 9 create)"),
+        stdout.contains("ok, 35 commands (8 grasp, 10 move, 8 drop, 9 create)"),
         "{stdout}"
     );
     let (_d, bad) = write_temp("bad.seg", "cross over noodle from left\n");

@@ -5,6 +5,13 @@
 //! client; the GUI drives a `Box<dyn Workcell>` from a worker thread so the window never
 //! freezes while the line is busy.
 
+pub mod arm;
+pub mod overlay;
+pub mod puma_model;
+pub mod world_cell;
+
+pub use arm::{ArmWorkcell, Eyes, SimulatedOptions};
+
 use crate::camera::Camera;
 use crate::geometry::P2;
 use crate::knot::KnotGraph;

@@ -8,6 +8,7 @@ mod compile;
 mod graph;
 mod puma;
 mod render;
+mod run;
 mod sim_bench;
 mod sim_controller;
 mod trace;
@@ -38,6 +39,8 @@ pub enum Command {
     SimController(sim_controller::SimControllerArgs),
     /// Trace the rope in a camera image: knot graph, contours, over/under (paper §4.2).
     Trace(trace::TraceArgs),
+    /// Run a program (.knot or .seg) on the simulated cell or a real arm (--port).
+    Run(run::RunArgs),
     /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
     Render(render::RenderArgs),
     /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
@@ -77,6 +80,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Puma(a)) => puma::run(a),
         Some(Command::SimController(a)) => sim_controller::run(a),
         Some(Command::Trace(a)) => trace::run(a),
+        Some(Command::Run(a)) => run::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::SimBench(a)) => sim_bench::run(a),
         None => {

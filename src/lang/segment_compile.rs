@@ -451,11 +451,15 @@ pub fn compile(p: &SegProgram, path: &str, source: &str) -> Result<Compiled, Dia
                 let near = -far;
                 let (exc, dir) = curve_params(c.curving);
                 match c.layer {
+                    // The paper's one move across works only when the end already lies on the
+                    // `from` side; bringing it there first makes the path cross X wherever the
+                    // end started.
                     Layer::Over => emit(
                         c.line,
                         vec![
                             Command::Create,
                             grasp(hold),
+                            mv(xref, 0.5 * unit / xlen, near, far, 0.0, Direction::MinAngle),
                             mv(xref, 0.5 * unit / xlen, far, far, exc, dir),
                             Command::Drop,
                         ],
@@ -606,11 +610,11 @@ cross under loop from left
                 "O1+ U2+ O3- U4- O2+ U1+ O4- U3-"
             ]
         );
-        // 2 cross overs × 4 commands, 2 cross unders × 12, and a final create.
-        assert_eq!(c.program.statements.len(), 33);
+        // 2 cross overs × 5 commands, 2 cross unders × 12, and a final create.
+        assert_eq!(c.program.statements.len(), 35);
         // The compiled text is a valid parametric program.
         let reparsed = parse(&c.text, "out.knot").unwrap();
-        assert_eq!(reparsed.statements.len(), 33);
+        assert_eq!(reparsed.statements.len(), 35);
     }
 
     #[test]
@@ -624,6 +628,7 @@ cross under loop from left
             vec![
                 "create",
                 "grasp 0 .833",
+                "move 0 .333 .167 90 -90 0 min-angle",
                 "move 0 .333 .167 -90 -90 0 min-angle",
                 "drop",
                 "create",
@@ -641,8 +646,8 @@ cross under loop from left
         )
         .unwrap();
         let cmds: Vec<String> = c.program.commands().map(|c| c.to_string()).collect();
-        assert!(cmds[5].starts_with("grasp 2 "), "{cmds:?}");
-        assert!(cmds[6].starts_with("move 0 "), "{cmds:?}");
+        assert!(cmds[6].starts_with("grasp 2 "), "{cmds:?}");
+        assert!(cmds[7].starts_with("move 0 "), "{cmds:?}");
         assert_eq!(c.final_gauss_code, "U1- U2+ O2+ O1-");
     }
 

@@ -288,26 +288,37 @@ impl<'a> Planner<'a> {
         Ok(())
     }
 
-    /// Whether the wrist can follow a turn of `dyaw` from `from` to `to` from joints `q`.
-    fn can_turn(&self, q: &Joints, from: &ToolPose, to: &ToolPose) -> bool {
+    /// Whether the wrist can follow a turn from `from` to `to` from joints `q`; the first pose
+    /// that fails says why.
+    fn try_turn(
+        &self,
+        q: &Joints,
+        from: &ToolPose,
+        to: &ToolPose,
+        what: &'static str,
+    ) -> Result<Joints, PlanError> {
         let dyaw = to.yaw - from.yaw;
         let steps = ((dyaw.abs() / self.s.yaw_step).ceil() as usize).max(1);
-        let mut q = *q;
+        let mut probe = Planner {
+            arm: self.arm,
+            s: self.s,
+            ops: Vec::new(),
+            joints: *q,
+            pose: None,
+        };
         for k in 1..=steps {
             let f = k as f64 / steps as f64;
             let p = ToolPose {
                 position: from.position + (to.position - from.position) * f,
                 yaw: from.yaw + dyaw * f,
             };
-            if !self.s.workspace.contains(&p.position) {
-                return false;
-            }
-            match self.arm.solve_near(&p, &q) {
-                Ok(n) => q = n,
-                Err(_) => return false,
-            }
+            probe.joints = probe.solve(&p, what)?;
         }
-        true
+        Ok(probe.joints)
+    }
+
+    fn can_turn(&self, q: &Joints, from: &ToolPose, to: &ToolPose) -> bool {
+        self.try_turn(q, from, to, "turn").is_ok()
     }
 
     fn at(&self, p: &P2, z: f64, yaw: f64) -> ToolPose {
@@ -433,17 +444,19 @@ pub fn plan_move(
     let via = pl.at(&pm, s.carry_height, yaw0 + m.rotation * 0.5);
     let goal = pl.at(&p1, s.carry_height, yaw0 + m.rotation);
     let q_lifted = pl.joints;
-    let direct = pl.can_turn(&q_lifted, &lifted, &via) && {
-        // Probe the second leg from the via solution.
-        let mut probe = Planner {
-            arm,
-            s,
-            ops: Vec::new(),
-            joints: q_lifted,
-            pose: Some(lifted),
-        };
-        probe.turn_to(via, "via").is_ok() && probe.can_turn(&probe.joints, &via, &goal)
-    };
+    let direct = pl
+        .try_turn(&q_lifted, &lifted, &via, "through the via point")
+        .and_then(|q| pl.try_turn(&q, &via, &goal, "above the destination"));
+    // Only a wrist out of range is mended by a re-grasp; anything else (reach, the workspace,
+    // another joint) is the answer.
+    let wrist_only =
+        |e: &PlanError| matches!(e, PlanError::Unreachable { why, .. } if why.contains("joint 6"));
+    if let Err(e) = &direct
+        && !wrist_only(e)
+    {
+        return Err(e.clone());
+    }
+    let direct = direct.is_ok();
     let mut regrasps = 0;
     let mut final_offset = state.yaw_offset;
     if direct {

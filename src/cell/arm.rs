@@ -1,0 +1,554 @@
+//! The work cell the workbench and `knotwork run` drive: a PUMA on a serial line (a real port,
+//! or the simulated controller's pseudo-terminal — the same client either way), a camera (the
+//! simulated world rendered, or image files from a real camera) and vision between them.
+
+use super::puma_model::{PumaArm, cell_robot, tool_isometry};
+use super::world_cell::WorldCell;
+use super::{CellError, Executed, Frame, Preview, Workcell};
+use crate::camera::Camera;
+use crate::geometry::{P2, P3, top};
+use crate::lang::parametric::{Command, Program};
+use crate::motion::plan::{ArmOp, ArmPlan, ArmState, Interpolation, PlanSettings, plan};
+use crate::motion::{Bound, Held, bind};
+use crate::robot::client::{ClientOptions, ValClient};
+use crate::robot::controller::{ControllerOptions, SimController, SimHandle};
+use crate::robot::kinematics::{Config, Puma560, QR};
+use crate::robot::port::open_serial;
+use crate::robot::val2::Trans;
+use crate::sim::{RenderOptions, Renderer, RopeSpec, StartOptions, World};
+use crate::vision::{Calibration, DepthMap};
+use serialport::SerialPort;
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+
+/// Where images come from.
+pub enum Eyes {
+    /// The simulated world, rendered by the simulated overhead camera (with depth).
+    Simulated {
+        world: Arc<Mutex<World>>,
+        renderer: Renderer,
+    },
+    /// A real camera that writes its latest image to a file (re-read at every `create`).
+    ImageFile { path: PathBuf },
+}
+
+/// Settings of the simulated cell.
+#[derive(Clone, Debug)]
+pub struct SimulatedOptions {
+    pub seed: u64,
+    pub rope: String,
+    pub camera: Camera,
+    pub render: RenderOptions,
+    /// Baud rate the host opens the pseudo-terminal at (as it would a real port).
+    pub baud: u32,
+}
+
+impl Default for SimulatedOptions {
+    fn default() -> Self {
+        SimulatedOptions {
+            seed: 1,
+            rope: "nylon-6mm".into(),
+            camera: Camera::default(),
+            render: RenderOptions::default(),
+            baud: crate::robot::port::DEFAULT_BAUD,
+        }
+    }
+}
+
+/// The arm, its line, its eyes, and what we know of the rope.
+pub struct ArmWorkcell {
+    client: ValClient<Box<dyn SerialPort>>,
+    arm: PumaArm,
+    settings: PlanSettings,
+    state: ArmState,
+    /// The configuration flags last sent (the controller resolves TRANS locations with them).
+    config_sent: Option<Config>,
+    /// The joints the arm was last sent to.
+    joints_now: crate::motion::plan::Joints,
+    eyes: Eyes,
+    camera: Camera,
+    calibration: Calibration,
+    frame: Option<Frame>,
+    held: Option<Held>,
+    description: String,
+    /// Keeps the simulated controller serving while the cell lives.
+    _controller: Option<SimHandle<WorldCell>>,
+}
+
+fn cell_err(e: impl std::fmt::Display) -> CellError {
+    CellError(e.to_string())
+}
+
+impl ArmWorkcell {
+    /// The simulated cell: a random start state for the seed, the simulated controller on a
+    /// pseudo-terminal, and the host's serial client opening that terminal like any port.
+    pub fn connect_simulated(o: &SimulatedOptions) -> Result<ArmWorkcell, CellError> {
+        let spec = RopeSpec::preset(&o.rope).map_err(cell_err)?;
+        let start = StartOptions {
+            camera: o.camera.clone(),
+            ..StartOptions::default()
+        };
+        let world = World::random_start(spec, o.seed, &start).map_err(cell_err)?;
+        let cell = WorldCell::new(world);
+        let shared = cell.world.clone();
+        let robot = cell_robot();
+        let options = ControllerOptions {
+            robot,
+            start_joints: QR,
+            ..ControllerOptions::default()
+        };
+        let handle = SimController::new(cell, options).spawn().map_err(|e| {
+            CellError(format!(
+                "cannot start the simulated controller on a pseudo-terminal: {e}"
+            ))
+        })?;
+        let port = open_serial(handle.device_path(), o.baud)
+            .map_err(|e| CellError(format!("cannot open {}: {e}", handle.device_path())))?;
+        let renderer = Renderer::new(o.camera.clone(), o.render.clone());
+        let description = format!(
+            "simulated cell (seed {}, {}) on {} at {} baud",
+            o.seed,
+            o.rope,
+            handle.device_path(),
+            o.baud
+        );
+        let mut c = ArmWorkcell::new(
+            port,
+            robot,
+            Eyes::Simulated {
+                world: shared,
+                renderer,
+            },
+            o.camera.clone(),
+            description,
+        );
+        c._controller = Some(handle);
+        c.client.sync().map_err(cell_err)?;
+        Ok(c)
+    }
+
+    /// A real arm on `port`, with images read from `image` (a file a camera keeps up to date),
+    /// calibrated by `camera`.
+    pub fn connect_serial(
+        port: &str,
+        baud: u32,
+        image: PathBuf,
+        camera: Camera,
+    ) -> Result<ArmWorkcell, CellError> {
+        let p = open_serial(port, baud).map_err(|e| {
+            CellError(format!("cannot open {port} at {baud} baud: {e}; check the path and that no other program holds it"))
+        })?;
+        let description = format!("{port} at {baud} baud, images from {}", image.display());
+        let mut c = ArmWorkcell::new(
+            p,
+            cell_robot(),
+            Eyes::ImageFile { path: image },
+            camera,
+            description,
+        );
+        c.client.sync().map_err(cell_err)?;
+        // Start from where the arm is.
+        if let Ok(w) = c.client.where_is() {
+            c.state.joints = w.joints();
+            c.joints_now = w.joints();
+        }
+        Ok(c)
+    }
+
+    fn new(
+        port: Box<dyn SerialPort>,
+        robot: Puma560,
+        eyes: Eyes,
+        camera: Camera,
+        description: String,
+    ) -> ArmWorkcell {
+        let arm = PumaArm::new(robot, QR);
+        let state = ArmState::at_home(&arm);
+        ArmWorkcell {
+            client: ValClient::new(port, ClientOptions::default()),
+            arm,
+            settings: PlanSettings::default(),
+            joints_now: state.joints,
+            state,
+            config_sent: None,
+            calibration: Calibration::from_camera(&camera),
+            camera,
+            eyes,
+            frame: None,
+            held: None,
+            description,
+            _controller: None,
+        }
+    }
+
+    /// The simulated world, when this is the simulated cell (ground truth for tests and trials).
+    pub fn world(&self) -> Option<Arc<Mutex<World>>> {
+        match &self.eyes {
+            Eyes::Simulated { world, .. } => Some(world.clone()),
+            Eyes::ImageFile { .. } => None,
+        }
+    }
+
+    pub fn camera(&self) -> &Camera {
+        &self.camera
+    }
+
+    pub fn plan_settings_mut(&mut self) -> &mut PlanSettings {
+        &mut self.settings
+    }
+
+    /// Takes an image: the simulated rope is first let come to rest.
+    fn capture(&self) -> Result<(image::RgbImage, Option<DepthMap>), CellError> {
+        match &self.eyes {
+            Eyes::Simulated { world, renderer } => {
+                let mut w = world.lock().unwrap_or_else(|p| p.into_inner());
+                w.settle_for(3.0);
+                let f = renderer.render(&w);
+                let depth = DepthMap {
+                    width: f.width() as usize,
+                    height: f.height() as usize,
+                    data: f.depth,
+                };
+                Ok((f.rgb, Some(depth)))
+            }
+            Eyes::ImageFile { path } => {
+                let img = crate::vision::load_image(path).map_err(cell_err)?;
+                Ok((img, None))
+            }
+        }
+    }
+
+    fn create(&mut self) -> Result<Executed, CellError> {
+        let (image, depth) = self.capture()?;
+        let traced = crate::vision::trace(&image, depth.as_ref(), &self.calibration)
+            .map_err(|e| CellError(format!("vision: {e}")))?;
+        let frame = Frame {
+            image,
+            camera: self.camera.clone(),
+            graph: traced.graph,
+            vision_ms: traced.ms,
+            warnings: traced.warnings,
+        };
+        self.frame = Some(frame.clone());
+        Ok(Executed {
+            bound: None,
+            transcript: Vec::new(),
+            frame: Some(frame),
+        })
+    }
+
+    /// Binds and plans a command against the latest frame, without sending anything.
+    pub fn plan_command(
+        &self,
+        command: &Command,
+        next: Option<&Command>,
+    ) -> Result<(Bound, ArmPlan, ArmState), CellError> {
+        let frame = self
+            .frame
+            .as_ref()
+            .ok_or_else(|| CellError("no image of the rope yet: run `create` first".into()))?;
+        let bound = bind(command, &frame.graph, self.held.as_ref()).map_err(cell_err)?;
+        // For a grasp, look at the move that follows to pick the wrist yaw with room for it.
+        let upcoming = match (&bound, next) {
+            (Bound::Grasp(_), Some(n @ Command::Move { .. })) => {
+                let held = bound.held_after(self.held);
+                match bind(n, &frame.graph, held.as_ref()) {
+                    Ok(Bound::Move(m)) => Some(m.rotation),
+                    _ => None,
+                }
+            }
+            _ => None,
+        };
+        let (p, st) =
+            plan(&bound, upcoming, &self.state, &self.arm, &self.settings).map_err(cell_err)?;
+        Ok((bound, p, st))
+    }
+
+    /// Runs a command; `next` (the following command, when known) guides the grasp yaw.
+    pub fn execute_with(
+        &mut self,
+        command: &Command,
+        next: Option<&Command>,
+    ) -> Result<Executed, CellError> {
+        if *command == Command::Create {
+            return self.create();
+        }
+        let (bound, p, st) = self.plan_command(command, next)?;
+        let before = self.client.transcript().entries.len();
+        let sent = self.send(&p);
+        let transcript: Vec<String> = self.client.transcript().entries[before..]
+            .iter()
+            .map(|e| format!("{:?} {}", e.dir, e.text.trim_end()))
+            .collect();
+        sent?;
+        self.held = bound.held_after(self.held);
+        self.state = st;
+        Ok(Executed {
+            bound: Some(bound),
+            transcript,
+            frame: None,
+        })
+    }
+
+    fn send(&mut self, p: &ArmPlan) -> Result<(), CellError> {
+        for op in &p.ops {
+            match op {
+                ArmOp::Move {
+                    to,
+                    joints,
+                    interpolation,
+                    what,
+                } => {
+                    let r = match interpolation {
+                        Interpolation::Joint => self.client.move_joints(joints),
+                        Interpolation::Straight => {
+                            // VAL refuses a straight line that changes configuration, and
+                            // resolves TRANS with the RIGHTY/ABOVE/FLIP flags: keep the flags on
+                            // the arm's configuration, and go joint-interpolated (a short
+                            // approach, nearly straight) where the configuration changes.
+                            let here = Puma560::config_of(&self.joints_now);
+                            if here != Puma560::config_of(joints) {
+                                self.client.move_joints(joints)
+                            } else {
+                                if self.config_sent != Some(here) {
+                                    self.client.set_config(here).map_err(cell_err)?;
+                                    self.config_sent = Some(here);
+                                }
+                                let in_base = self.arm.robot.base.inverse() * tool_isometry(to);
+                                match self.client.move_straight(&Trans::from_pose(&in_base)) {
+                                    Err(crate::robot::client::ClientError::Controller {
+                                        error:
+                                            crate::robot::val2::ControllerError::StraightLineConfig,
+                                        ..
+                                    }) => self.client.move_joints(joints),
+                                    r => r,
+                                }
+                            }
+                        }
+                    };
+                    r.map_err(|e| CellError(format!("{what}: {e}")))?;
+                    self.joints_now = *joints;
+                }
+                ArmOp::Close => self.client.close_gripper().map_err(cell_err)?,
+                ArmOp::Open => self.client.open_gripper().map_err(cell_err)?,
+            }
+        }
+        Ok(())
+    }
+
+    /// The tool path of a plan in the table frame: joint-interpolated moves sampled through
+    /// forward kinematics, straight ones as lines.
+    pub fn tool_path(&self, p: &ArmPlan) -> Vec<P3> {
+        let mut q = self.state.joints;
+        let mut out = vec![P3::from(self.arm.robot.fk(&q).translation.vector)];
+        for op in &p.ops {
+            if let ArmOp::Move { joints, .. } = op {
+                for k in 1..=16 {
+                    let f = k as f64 / 16.0;
+                    let qi: [f64; 6] = std::array::from_fn(|i| q[i] + (joints[i] - q[i]) * f);
+                    out.push(P3::from(self.arm.robot.fk(&qi).translation.vector));
+                }
+                q = *joints;
+            }
+        }
+        out
+    }
+
+    /// Where the rope would lie after the plan, from a physics run on a copy of the world.
+    fn ghost(&self, p: &ArmPlan) -> Option<Vec<P2>> {
+        let Eyes::Simulated { world, .. } = &self.eyes else {
+            return None;
+        };
+        let mut w = world.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        let mut q = self.state.joints;
+        for op in &p.ops {
+            match op {
+                ArmOp::Move { joints, .. } => {
+                    for k in 1..=20 {
+                        let f = k as f64 / 20.0;
+                        let qi: [f64; 6] = std::array::from_fn(|i| q[i] + (joints[i] - q[i]) * f);
+                        let g = super::world_cell::unwrapped(
+                            &self.arm.robot.fk(&qi),
+                            &w.gripper_pose(),
+                        );
+                        w.move_gripper(g, 0.5);
+                    }
+                    q = *joints;
+                }
+                ArmOp::Close => {
+                    w.close_gripper();
+                }
+                ArmOp::Open => w.open_gripper(),
+            }
+        }
+        w.settle_for(1.0);
+        Some(
+            w.centerline()
+                .iter()
+                .filter_map(|c| self.camera.project(c))
+                .collect(),
+        )
+    }
+}
+
+impl Workcell for ArmWorkcell {
+    fn describe(&self) -> String {
+        self.description.clone()
+    }
+
+    fn execute(&mut self, command: &Command) -> Result<Executed, CellError> {
+        self.execute_with(command, None)
+    }
+
+    fn preview(&mut self, command: &Command) -> Result<Preview, CellError> {
+        if *command == Command::Create {
+            return Ok(Preview {
+                steps: vec!["take an image and rebuild the knot graph".into()],
+                ..Preview::default()
+            });
+        }
+        let (bound, p, _) = self.plan_command(command, None)?;
+        let px = |q: &P2| self.camera.project(&P3::new(q.x, q.y, 0.0));
+        let mut pv = Preview {
+            tool_path_px: self
+                .tool_path(&p)
+                .iter()
+                .filter_map(|t| self.camera.project(t))
+                .collect(),
+            steps: p.describe(),
+            ghost_rope_px: self.ghost(&p),
+            ..Preview::default()
+        };
+        match bound {
+            Bound::Grasp(r) => pv.goal_px = px(&top(&r.point)),
+            Bound::Move(m) => {
+                pv.start_px = px(&m.start);
+                pv.via_px = px(&m.via);
+                pv.goal_px = px(&m.destination);
+                pv.goal_orientation = Some(m.goal_orientation);
+                pv.rotation = Some(m.rotation);
+            }
+            Bound::Drop(at) => pv.goal_px = at.and_then(|a| px(&a)),
+            Bound::Create => {}
+        }
+        Ok(pv)
+    }
+
+    fn where_is(&mut self) -> Result<String, CellError> {
+        let w = self.client.where_is().map_err(cell_err)?;
+        Ok(w.lines().join("\n"))
+    }
+
+    fn frame(&self) -> Option<&Frame> {
+        self.frame.as_ref()
+    }
+
+    fn held(&self) -> Option<Held> {
+        self.held
+    }
+
+    fn transcript(&self) -> Vec<String> {
+        self.client
+            .transcript()
+            .to_text()
+            .lines()
+            .map(str::to_string)
+            .collect()
+    }
+}
+
+impl ArmWorkcell {
+    /// Plans every command of a program on the latest frame without sending anything, the held
+    /// point and arm state carried from command to command as they would be (paper §5: motions
+    /// projected into image space first, "without risk of damage to the robot"). Returns each
+    /// command's arm steps, or the index of the first command that cannot be planned.
+    pub fn dry_run(&self, program: &Program) -> Result<Vec<Vec<String>>, (usize, CellError)> {
+        Ok(self
+            .dry_run_plans(program)?
+            .into_iter()
+            .map(|(_, p)| p.describe())
+            .collect())
+    }
+
+    fn dry_run_plans(
+        &self,
+        program: &Program,
+    ) -> Result<Vec<(Option<Bound>, ArmPlan)>, (usize, CellError)> {
+        let frame = self.frame.as_ref().ok_or((
+            0,
+            CellError("no image of the rope yet: run `create` first".into()),
+        ))?;
+        let mut held = self.held;
+        let mut state = self.state;
+        let mut out = Vec::new();
+        let cmds: Vec<&Command> = program.commands().collect();
+        for (i, c) in cmds.iter().enumerate() {
+            if **c == Command::Create {
+                out.push((None, ArmPlan::default()));
+                continue;
+            }
+            let b = bind(c, &frame.graph, held.as_ref()).map_err(|e| (i, cell_err(e)))?;
+            let upcoming = match (&b, cmds.get(i + 1)) {
+                (Bound::Grasp(_), Some(n)) => {
+                    match bind(n, &frame.graph, b.held_after(held).as_ref()) {
+                        Ok(Bound::Move(m)) => Some(m.rotation),
+                        _ => None,
+                    }
+                }
+                _ => None,
+            };
+            let (p, st) = plan(&b, upcoming, &state, &self.arm, &self.settings)
+                .map_err(|e| (i, cell_err(e)))?;
+            held = b.held_after(held);
+            state = st;
+            out.push((Some(b), p));
+        }
+        Ok(out)
+    }
+
+    /// The latest image with the knot graph and every command's projected motion drawn on it.
+    pub fn dry_run_overlay(
+        &self,
+        program: &Program,
+    ) -> Result<image::RgbImage, (usize, CellError)> {
+        let frame = self
+            .frame
+            .as_ref()
+            .ok_or((0, CellError("no image yet".into())))?;
+        let plans = self.dry_run_plans(program)?;
+        let mut img = super::overlay::draw_graph(&frame.image, &frame.graph);
+        let mut q = self.state.joints;
+        for (k, (b, p)) in plans.iter().enumerate() {
+            let colour = super::overlay::PATH_COLOURS[k % super::overlay::PATH_COLOURS.len()];
+            let mut path = Vec::new();
+            for op in &p.ops {
+                if let ArmOp::Move { joints, .. } = op {
+                    for s in 0..=16 {
+                        let f = s as f64 / 16.0;
+                        let qi: [f64; 6] = std::array::from_fn(|i| q[i] + (joints[i] - q[i]) * f);
+                        if let Some(px) = self
+                            .camera
+                            .project(&P3::from(self.arm.robot.fk(&qi).translation.vector))
+                        {
+                            path.push(px);
+                        }
+                    }
+                    q = *joints;
+                }
+            }
+            super::overlay::polyline(&mut img, &path, colour);
+            if let Some(Bound::Move(m)) = b {
+                let px = |q: &P2| self.camera.project(&P3::new(q.x, q.y, 0.0));
+                if let (Some(v), Some(g)) = (px(&m.via), px(&m.destination)) {
+                    super::overlay::open_square(&mut img, &v, 4, colour);
+                    super::overlay::filled_square(&mut img, &g, 4, colour);
+                    let tip = g + crate::geometry::unit(m.goal_orientation)
+                        .component_mul(&crate::geometry::V2::new(1.0, -1.0))
+                        * 20.0;
+                    super::overlay::polyline(&mut img, &[g, tip], colour);
+                }
+            }
+        }
+        Ok(img)
+    }
+}

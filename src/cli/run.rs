@@ -1,0 +1,298 @@
+//! `knotwork run PROGRAM`: run a parametric (`.knot`) or segment-level (`.seg`) program on the
+//! simulated cell (default) or a real arm (`--port`), driving the arm through the serial client
+//! exactly as a real one would be driven. Prints progress per command and ends with the knot
+//! graph vision sees; `--dry-run` sends nothing and draws every command's projected motion.
+
+use super::CliError;
+use crate::camera::Camera;
+use crate::cell::{ArmWorkcell, SimulatedOptions, Workcell};
+use crate::lang::parametric::{Command, Program, parse};
+use crate::lang::segment_compile::compile_text;
+use crate::session::{CellSettings, CommandRecord, Session, now};
+use std::path::{Path, PathBuf};
+
+#[derive(clap::Args, Debug)]
+pub struct RunArgs {
+    /// The program: `.knot` (parametric) or `.seg` (segment-level, compiled first).
+    pub program: PathBuf,
+    /// Seed of the simulated rope's random starting state.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Rope preset of the simulated cell (nylon-6mm, nylon-12mm, …).
+    #[arg(long, default_value = "nylon-6mm")]
+    pub rope: String,
+    /// A real arm's serial port (e.g. /dev/ttyUSB0); without it, the simulated cell.
+    #[arg(long)]
+    pub port: Option<String>,
+    /// Line speed for --port.
+    #[arg(long, default_value_t = crate::robot::port::DEFAULT_BAUD)]
+    pub baud: u32,
+    /// With --port: the image file a real camera keeps up to date.
+    #[arg(long)]
+    pub image: Option<PathBuf>,
+    /// With --port: the camera's calibration (JSON, docs/formats.md); default: the simulated camera.
+    #[arg(long)]
+    pub camera: Option<PathBuf>,
+    /// Write the controller transcript here (also on failure, up to the fault).
+    #[arg(long)]
+    pub transcript: Option<PathBuf>,
+    /// Record a session in sessions/NAME/ (program, commands, transcript, frames).
+    #[arg(long)]
+    pub session: Option<String>,
+    /// Send nothing: plan every command on the first image and draw the projected motion.
+    #[arg(long)]
+    pub dry_run: bool,
+    /// With --dry-run: where to write the drawing.
+    #[arg(long, requires = "dry_run")]
+    pub overlay: Option<PathBuf>,
+}
+
+/// Loads a program file; `.seg` files are compiled. Returns the program and, for `.seg`, the
+/// intended final Gauss code.
+pub(crate) fn load_any_program(path: &Path) -> Result<(Program, Option<String>), CliError> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| CliError::io(format!("{}: cannot read the program: {e}", path.display())))?;
+    let name = path.display().to_string();
+    if path.extension().is_some_and(|e| e == "seg") {
+        let c = compile_text(&text, &name).map_err(|d| CliError::rejected(d.to_string()))?;
+        Ok((c.program, Some(c.final_gauss_code)))
+    } else {
+        let p = parse(&text, &name).map_err(|d| CliError::rejected(d.to_string()))?;
+        for w in &p.warnings {
+            eprintln!("{}", w.render(&name));
+        }
+        Ok((p, None))
+    }
+}
+
+fn load_camera(path: &Option<PathBuf>) -> Result<Camera, CliError> {
+    match path {
+        None => Ok(Camera::default()),
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| CliError::io(format!("{}: {e}", p.display())))?;
+            serde_json::from_str(&text).map_err(|e| {
+                CliError::rejected(format!(
+                    "{}:{}:{}: error: not a camera: {e}",
+                    p.display(),
+                    e.line(),
+                    e.column()
+                ))
+            })
+        }
+    }
+}
+
+pub fn run(a: RunArgs) -> Result<(), CliError> {
+    let (program, intended) = load_any_program(&a.program)?;
+    let mut cell = match &a.port {
+        None => ArmWorkcell::connect_simulated(&SimulatedOptions {
+            seed: a.seed,
+            rope: a.rope.clone(),
+            ..SimulatedOptions::default()
+        }),
+        Some(port) => {
+            let image = a.image.clone().ok_or_else(|| {
+                CliError::rejected(
+                    "--port needs --image: the file the camera writes its latest image to",
+                )
+            })?;
+            ArmWorkcell::connect_serial(port, a.baud, image, load_camera(&a.camera)?)
+        }
+    }
+    .map_err(|e| CliError::io(e.to_string()))?;
+    eprintln!("connected: {}", cell.describe());
+    let settings = match &a.port {
+        None => CellSettings::Simulated {
+            seed: a.seed,
+            rope: a.rope.clone(),
+        },
+        Some(p) => CellSettings::Serial {
+            port: p.clone(),
+            baud: a.baud,
+        },
+    };
+    let mut session = match &a.session {
+        Some(name) => Some(
+            Session::create(
+                Path::new("sessions"),
+                Some(name),
+                if a.dry_run {
+                    CellSettings::DryRun
+                } else {
+                    settings
+                },
+                Some(cell.camera().clone()),
+                &program.to_text(),
+            )
+            .map_err(|e| CliError::io(e.to_string()))?,
+        ),
+        None => None,
+    };
+    let result = if a.dry_run {
+        dry_run(&mut cell, &program, a.overlay.as_deref())
+    } else {
+        run_all(&mut cell, &program, session.as_mut())
+    };
+    if let Some(t) = &a.transcript {
+        let text = cell.transcript().join("\n") + "\n";
+        crate::session::write_atomically(t, text.as_bytes())
+            .map_err(|e| CliError::io(format!("{}: {e}", t.display())))?;
+    }
+    let observed = result?;
+    if let Some(observed) = observed {
+        println!(
+            "final gauss code: {}",
+            if observed.is_empty() {
+                "(no crossings)"
+            } else {
+                &observed
+            }
+        );
+        if let Some(want) = intended {
+            if want == observed {
+                println!("matches the program's intended Gauss code");
+            } else {
+                println!("differs from the program's intended Gauss code {want}");
+            }
+        }
+    }
+    Ok(())
+}
+
+/// Runs every command; returns the final Gauss code.
+fn run_all(
+    cell: &mut ArmWorkcell,
+    program: &Program,
+    mut session: Option<&mut Session>,
+) -> Result<Option<String>, CliError> {
+    let total = program.statements.len();
+    let record = |session: &mut Option<&mut Session>,
+                  index: usize,
+                  text: String,
+                  started: f64,
+                  outcome: String,
+                  ex: Option<&crate::cell::Executed>| {
+        if let Some(s) = session.as_deref_mut() {
+            let frame = ex
+                .and_then(|e| e.frame.as_ref())
+                .and_then(|f| s.save_frame(index, &f.image).ok());
+            let gauss_code = ex
+                .and_then(|e| e.frame.as_ref())
+                .map(|f| f.graph.gauss_code());
+            let transcript = ex.map(|e| e.transcript.clone()).unwrap_or_default();
+            let _ = s.record(CommandRecord {
+                index,
+                text,
+                clicks: vec![],
+                started,
+                finished: now(),
+                outcome,
+                frame,
+                gauss_code,
+                transcript,
+            });
+        }
+    };
+    if program.commands().next() != Some(&Command::Create) {
+        let t0 = now();
+        let ex = cell
+            .execute(&Command::Create)
+            .map_err(|e| CliError::rejected(format!("initial image: {e}")))?;
+        let g = ex
+            .frame
+            .as_ref()
+            .map(|f| f.graph.gauss_code())
+            .unwrap_or_default();
+        println!(
+            "[0/{total}] create (initial image): {} segments, gauss code '{g}'",
+            cell.frame().map_or(0, |f| f.graph.segment_count())
+        );
+        record(&mut session, 0, "create".into(), t0, "ok".into(), Some(&ex));
+    }
+    for (i, st) in program.statements.iter().enumerate() {
+        let next = program.statements.get(i + 1).map(|s| &s.command);
+        let t0 = now();
+        match cell.execute_with(&st.command, next) {
+            Ok(ex) => {
+                let note = match &ex.frame {
+                    Some(f) => format!(
+                        ": {} segments, gauss code '{}' ({:.1} ms vision)",
+                        f.graph.segment_count(),
+                        f.graph.gauss_code(),
+                        f.vision_ms
+                    ),
+                    None => String::new(),
+                };
+                println!("[{}/{total}] line {}: {}{note}", i + 1, st.line, st.command);
+                record(
+                    &mut session,
+                    i + 1,
+                    st.command.to_string(),
+                    t0,
+                    "ok".into(),
+                    Some(&ex),
+                );
+            }
+            Err(e) => {
+                record(
+                    &mut session,
+                    i + 1,
+                    st.command.to_string(),
+                    t0,
+                    format!("error: {e}"),
+                    None,
+                );
+                return Err(CliError::rejected(format!(
+                    "command {} (line {}: {}): {e}",
+                    i + 1,
+                    st.line,
+                    st.command
+                )));
+            }
+        }
+    }
+    if program.commands().last() != Some(&Command::Create) {
+        cell.execute(&Command::Create)
+            .map_err(|e| CliError::rejected(format!("final image: {e}")))?;
+    }
+    Ok(cell.frame().map(|f| f.graph.gauss_code()))
+}
+
+/// Plans every command on the first image without sending anything, and draws them.
+fn dry_run(
+    cell: &mut ArmWorkcell,
+    program: &Program,
+    overlay: Option<&Path>,
+) -> Result<Option<String>, CliError> {
+    cell.execute(&Command::Create)
+        .map_err(|e| CliError::rejected(format!("image: {e}")))?;
+    let plans = cell.dry_run(program).map_err(|(i, e)| {
+        let st = &program.statements[i];
+        CliError::rejected(format!(
+            "command {} (line {}: {}): {e}",
+            i + 1,
+            st.line,
+            st.command
+        ))
+    })?;
+    for (i, (st, steps)) in program.statements.iter().zip(&plans).enumerate() {
+        println!(
+            "[{}/{}] line {}: {} — {} arm step(s), nothing sent",
+            i + 1,
+            program.statements.len(),
+            st.line,
+            st.command,
+            steps.len()
+        );
+    }
+    if let Some(out) = overlay {
+        let img = cell
+            .dry_run_overlay(program)
+            .map_err(|(_, e)| CliError::rejected(e.to_string()))?;
+        img.save(out)
+            .map_err(|e| CliError::io(format!("{}: {e}", out.display())))?;
+        println!("overlay: {}", out.display());
+    }
+    Ok(None)
+}
