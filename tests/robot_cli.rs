@@ -1,5 +1,8 @@
 //! `knotwork puma fk|ik` and `knotwork sim-controller`, run as the built binary.
 
+// Joint vectors are compared index by index on purpose: the index is the joint number.
+#![allow(clippy::needless_range_loop)]
+
 use knotwork::robot::client::{ClientOptions, ValClient};
 use knotwork::robot::port::open_serial;
 use serde_json::Value;
@@ -36,7 +39,11 @@ fn fk_json_at_qz() {
     ];
     for r in 0..4 {
         for c in 0..4 {
-            assert!((p[r][c] - want[r][c]).abs() < 1e-12, "[{r}][{c}] = {}", p[r][c]);
+            assert!(
+                (p[r][c] - want[r][c]).abs() < 1e-12,
+                "[{r}][{c}] = {}",
+                p[r][c]
+            );
         }
     }
 }
@@ -94,7 +101,10 @@ fn ik_of_fk_lists_all_configurations() {
     // Joint 4 at 180° is beyond its 170° limit.
     assert_eq!(sols[1]["config"], "righty-above-flip");
     assert_eq!(sols[1]["within_limits"], false);
-    let names: Vec<&str> = sols.iter().map(|s| s["config"].as_str().unwrap_or("")).collect();
+    let names: Vec<&str> = sols
+        .iter()
+        .map(|s| s["config"].as_str().unwrap_or(""))
+        .collect();
     assert_eq!(names[7], "lefty-below-flip");
 }
 
@@ -153,7 +163,9 @@ fn sim_controller_serves_its_pty_until_stdin_closes() {
         },
     );
     client.sync().expect("sync");
-    client.move_joints(&[0.2, 0.5, -2.5, 0.0, 0.5, 0.0]).expect("move");
+    client
+        .move_joints(&[0.2, 0.5, -2.5, 0.0, 0.5, 0.0])
+        .expect("move");
     let w = client.where_is().expect("where");
     assert!((w.joints_deg[0] - 0.2f64.to_degrees()).abs() < 0.006);
     drop(client);

@@ -1,6 +1,9 @@
 //! PUMA 560 kinematics: the toolbox's named poses, configuration naming, limits, base and tool,
 //! and the FK∘IK round trip on 100 000 random in-limit configurations.
 
+// Joint vectors are compared index by index on purpose: the index is the joint number.
+#![allow(clippy::needless_range_loop)]
+
 use knotwork::robot::kinematics::{D1, QN, QR, QS, QZ};
 use knotwork::robot::{Arm, Config, Elbow, JointLimits, Joints, Puma560, Wrist};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
@@ -128,7 +131,10 @@ fn limits_are_the_design_values() {
     let l = JointLimits::puma560();
     let lo: Vec<f64> = l.lower.iter().map(|v| v.to_degrees()).collect();
     let hi: Vec<f64> = l.upper.iter().map(|v| v.to_degrees()).collect();
-    for (a, b) in lo.iter().zip([-160.0, -45.0, -225.0, -110.0, -100.0, -266.0]) {
+    for (a, b) in lo
+        .iter()
+        .zip([-160.0, -45.0, -225.0, -110.0, -100.0, -266.0])
+    {
         assert!((a - b).abs() < 1e-9);
     }
     for (a, b) in hi.iter().zip([160.0, 225.0, 45.0, 170.0, 100.0, 266.0]) {
@@ -170,7 +176,10 @@ fn base_and_tool_are_applied() {
         limits: JointLimits::puma560(),
     };
     let t = robot.fk(&QN);
-    assert!((t.translation.vector - (base * Puma560::fk_flange(&QN) * tool).translation.vector).norm() < 1e-12);
+    assert!(
+        (t.translation.vector - (base * Puma560::fk_flange(&QN) * tool).translation.vector).norm()
+            < 1e-12
+    );
     // The tool is 0.12 m along the flange approach axis (+x at qn, before the base rotation).
     let flange = base * Puma560::fk_flange(&QN);
     let d = t.translation.vector - flange.translation.vector;

@@ -2,6 +2,9 @@
 //! controller errors become typed errors, a silent controller times out, garbage is reported,
 //! and the transcript keeps everything up to a fault.
 
+// Joint vectors are compared index by index on purpose: the index is the joint number.
+#![allow(clippy::needless_range_loop)]
+
 use knotwork::robot::client::{ClientError, ClientOptions, Direction, ValClient};
 use knotwork::robot::controller::{
     CellEvent, ControllerOptions, Fault, MotionKind, NullCell, RecordingCell, SimController,
@@ -76,7 +79,10 @@ fn motions_complete_and_drive_the_cell() {
     assert_eq!(w.joints_deg, [0.0, 90.0, -90.0, 0.0, 0.0, 0.0]);
 
     let sent = client.transcript().sent();
-    assert!(sent.starts_with("\rSPEED 50\rRIGHTY\rABOVE\rNOFLIP\rDO MOVE TRANS("), "{sent}");
+    assert!(
+        sent.starts_with("\rSPEED 50\rRIGHTY\rABOVE\rNOFLIP\rDO MOVE TRANS("),
+        "{sent}"
+    );
     drop(client);
     let ctrl = handle.stop().expect("stop");
     assert_eq!(ctrl.joints(), QR);
@@ -118,7 +124,10 @@ fn motions_complete_and_drive_the_cell() {
     };
     assert_eq!(*kind, MotionKind::Straight);
     let drop = start_pose.translation.vector - mid_pose.translation.vector;
-    assert!((drop - Vector3::new(0.0, 0.0, 0.025)).norm() < 1e-4, "{drop:?}");
+    assert!(
+        (drop - Vector3::new(0.0, 0.0, 0.025)).norm() < 1e-4,
+        "{drop:?}"
+    );
     assert!((start_pose.translation.z - end_pose.translation.z - 0.05).abs() < 1e-4);
     // 50 mm at 0.5 m/s × 50 %.
     assert!((duration_s - 0.2).abs() < 1e-6);
@@ -148,7 +157,10 @@ fn controller_errors_become_typed_errors_and_the_line_stays_usable() {
     };
     match client.move_to(&far) {
         Err(ClientError::Controller { command, error }) => {
-            assert_eq!(command, "DO MOVE TRANS(3000.00,0.00,500.00,0.00,90.00,0.00)");
+            assert_eq!(
+                command,
+                "DO MOVE TRANS(3000.00,0.00,500.00,0.00,90.00,0.00)"
+            );
             assert_eq!(error, ControllerError::LocationOutOfRange);
         }
         other => panic!("{other:?}"),
@@ -160,11 +172,12 @@ fn controller_errors_become_typed_errors_and_the_line_stays_usable() {
         other => panic!("{other:?}"),
     }
     // MOVES with a configuration request the arm is not in.
-    client.set_config(Config {
-        arm: knotwork::robot::Arm::Lefty,
-        ..Config::DEFAULT
-    })
-    .expect("lefty");
+    client
+        .set_config(Config {
+            arm: knotwork::robot::Arm::Lefty,
+            ..Config::DEFAULT
+        })
+        .expect("lefty");
     let here = client.where_is().expect("where").location;
     match client.move_straight(&here) {
         Err(ClientError::Controller { error, .. }) => {
@@ -232,7 +245,12 @@ fn garbage_is_reported() {
         }
         other => panic!("{other:?}"),
     }
-    assert!(client.transcript().received().ends_with("SPEED 40\r\n\u{fffd}\u{fffd}#@!~\r\n."));
+    assert!(
+        client
+            .transcript()
+            .received()
+            .ends_with("SPEED 40\r\n\u{fffd}\u{fffd}#@!~\r\n.")
+    );
     handle.stop().expect("stop");
 }
 
@@ -262,7 +280,10 @@ fn a_reply_cut_off_midway_times_out_with_what_arrived() {
         }
         other => panic!("{other:?}"),
     }
-    assert_eq!(client.transcript().received(), "WHERE\r\n         X         Y");
+    assert_eq!(
+        client.transcript().received(),
+        "WHERE\r\n         X         Y"
+    );
     assert_eq!(writer.join().expect("writer"), b"WHERE\r");
 }
 

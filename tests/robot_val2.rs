@@ -53,12 +53,7 @@ fn every_command_byte_for_byte() {
         (ValCommand::Configure(ConfigFlag::NoFlip), b"NOFLIP\r"),
     ];
     for (cmd, bytes) in cases {
-        assert_eq!(
-            cmd.to_bytes(),
-            bytes,
-            "{}",
-            String::from_utf8_lossy(bytes)
-        );
+        assert_eq!(cmd.to_bytes(), bytes, "{}", String::from_utf8_lossy(bytes));
         // And the controller reads each line back as the same command.
         let line = std::str::from_utf8(&bytes[..bytes.len() - 1]).expect("ascii");
         let back = ValCommand::parse(line).expect("parses").expect("not empty");
@@ -225,7 +220,10 @@ fn reply_errors_are_typed() {
     let cmd = ValCommand::Move(trans(3000.0, 0.0, 500.0, 0.0, 90.0, 0.0));
     let head = format!("{}\r\n", cmd.line());
     let cases = [
-        ("*Location out of range*", ControllerError::LocationOutOfRange),
+        (
+            "*Location out of range*",
+            ControllerError::LocationOutOfRange,
+        ),
         ("*Joint 4 limit stop*", ControllerError::JointLimit(4)),
         (
             "*Straight-line motion can't alter configuration*",
@@ -233,7 +231,10 @@ fn reply_errors_are_typed() {
         ),
         ("*Invalid argument*", ControllerError::InvalidArgument),
         ("*Unknown command*", ControllerError::UnknownCommand),
-        ("*Arm power off*", ControllerError::Other("Arm power off".into())),
+        (
+            "*Arm power off*",
+            ControllerError::Other("Arm power off".into()),
+        ),
     ];
     for (line, err) in cases {
         let raw = format!("{head}{line}\r\n.");

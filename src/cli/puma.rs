@@ -48,7 +48,9 @@ pub fn run(a: PumaArgs) -> Result<(), CliError> {
 }
 
 fn rows(m: &Matrix4<f64>) -> Vec<Vec<f64>> {
-    (0..4).map(|r| (0..4).map(|c| m[(r, c)]).collect()).collect()
+    (0..4)
+        .map(|r| (0..4).map(|c| m[(r, c)]).collect())
+        .collect()
 }
 
 fn fk(joints: &[f64], deg: bool, json: bool) -> Result<(), CliError> {
@@ -63,7 +65,10 @@ fn fk(joints: &[f64], deg: bool, json: bool) -> Result<(), CliError> {
         print_json(&json!({ "pose": rows(&m) }));
     } else {
         for r in rows(&m) {
-            println!("{}", r.iter().map(|v| format!("{v:>10.6}")).collect::<String>());
+            println!(
+                "{}",
+                r.iter().map(|v| format!("{v:>10.6}")).collect::<String>()
+            );
         }
     }
     Ok(())
@@ -85,7 +90,9 @@ fn read_pose(path: &PathBuf) -> Result<Isometry3<f64>, CliError> {
         return Err(bad("pose has a non-finite number".into()));
     }
     let r = m.fixed_view::<3, 3>(0, 0).into_owned();
-    let ortho = (r.transpose() * r - nalgebra::Matrix3::identity()).abs().max();
+    let ortho = (r.transpose() * r - nalgebra::Matrix3::identity())
+        .abs()
+        .max();
     if ortho > 1e-6 || r.determinant() < 0.0 {
         return Err(bad(format!(
             "the upper-left 3x3 is not a rotation (|RᵀR − I| = {ortho:.2e})"
@@ -126,7 +133,11 @@ fn ik(path: &PathBuf, json: bool) -> Result<(), CliError> {
                 "{:<20} {} deg{}",
                 s.config.to_string(),
                 deg.join(""),
-                if s.within_limits { "" } else { "  (outside limits)" }
+                if s.within_limits {
+                    ""
+                } else {
+                    "  (outside limits)"
+                }
             );
         }
     }

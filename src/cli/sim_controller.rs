@@ -18,7 +18,9 @@ pub struct SimControllerArgs {
 
 pub fn run(a: SimControllerArgs) -> Result<(), CliError> {
     if !(a.time_scale >= 0.0 && a.time_scale.is_finite()) {
-        return Err(CliError::rejected("--time-scale must be a finite number ≥ 0"));
+        return Err(CliError::rejected(
+            "--time-scale must be a finite number ≥ 0",
+        ));
     }
     let options = ControllerOptions {
         time_scale: a.time_scale,

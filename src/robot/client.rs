@@ -244,7 +244,11 @@ impl<P: BytePort> ValClient<P> {
     /// Discards (but records) bytes left over from an earlier fault, so they are not taken as
     /// this command's echo.
     fn drain(&mut self) {
-        if self.port.set_read_timeout(Duration::from_millis(1)).is_err() {
+        if self
+            .port
+            .set_read_timeout(Duration::from_millis(1))
+            .is_err()
+        {
             return;
         }
         let mut buf = [0u8; 256];

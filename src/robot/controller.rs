@@ -127,6 +127,9 @@ impl Cell for NullCell {
 }
 
 /// What a [`RecordingCell`] saw.
+// Events are few and kept for tests and traces; boxing the big variant would only make
+// matching on them clumsier.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum CellEvent {
     Motion {
@@ -387,7 +390,9 @@ impl<C: Cell> SimController<C> {
         let end = robot.base * t.to_pose();
         let dist = (end.translation.vector - start.translation.vector).norm();
         let angle = start.rotation.angle_to(&end.rotation);
-        let n = ((dist / STRAIGHT_STEP_M).max(angle / STRAIGHT_STEP_RAD).ceil() as usize)
+        let n = ((dist / STRAIGHT_STEP_M)
+            .max(angle / STRAIGHT_STEP_RAD)
+            .ceil() as usize)
             .clamp(1, STRAIGHT_MAX_SAMPLES);
         let mut waypoints = vec![self.joints];
         for k in 1..=n {
@@ -406,8 +411,8 @@ impl<C: Cell> SimController<C> {
             waypoints.push(sol.joints);
         }
         let scale = self.speed as f64 / 100.0;
-        let duration = (dist / self.options.linear_speed).max(angle / self.options.angular_speed)
-            / scale;
+        let duration =
+            (dist / self.options.linear_speed).max(angle / self.options.angular_speed) / scale;
         self.run_motion(MotionKind::Straight, &waypoints, duration);
         Ok(())
     }

@@ -414,7 +414,8 @@ impl Puma560 {
         let mut best: Option<f64> = None;
         for k in -2..=2 {
             let v = base + k as f64 * TAU;
-            if self.limits.joint_ok(i, v) && best.is_none_or(|b| (v - near).abs() < (b - near).abs())
+            if self.limits.joint_ok(i, v)
+                && best.is_none_or(|b| (v - near).abs() < (b - near).abs())
             {
                 best = Some(v);
             }

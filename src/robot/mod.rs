@@ -10,4 +10,6 @@ pub mod kinematics;
 pub mod port;
 pub mod val2;
 
-pub use kinematics::{Arm, Config, Elbow, IkError, IkSolution, JointLimits, Joints, Puma560, Wrist};
+pub use kinematics::{
+    Arm, Config, Elbow, IkError, IkSolution, JointLimits, Joints, Puma560, Wrist,
+};

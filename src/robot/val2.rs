@@ -255,14 +255,14 @@ impl ValCommand {
                     .trim()
                     .parse()
                     .map_err(|_| ControllerError::InvalidArgument)?;
-                if !(v >= 1.0 && v <= 100.0 && v.fract() == 0.0) {
+                if !((1.0..=100.0).contains(&v) && v.fract() == 0.0) {
                     return Err(ControllerError::InvalidArgument);
                 }
                 ValCommand::Speed(v as u8)
             }
             "MOVE" | "MOVES" => {
                 let rest = rest.trim();
-                let cmd = if let Some(args) = call_args(rest, "TRANS") {
+                if let Some(args) = call_args(rest, "TRANS") {
                     let v = numbers::<6>(args)?;
                     let t = Trans {
                         x: v[0],
@@ -284,8 +284,7 @@ impl ValCommand {
                     ValCommand::MoveJoints(numbers::<6>(args)?.map(f64::to_radians))
                 } else {
                     return Err(ControllerError::InvalidArgument);
-                };
-                cmd
+                }
             }
             "OPENI" | "CLOSEI" | "READY" | "WHERE" if !rest.trim().is_empty() => {
                 return Err(ControllerError::InvalidArgument);
@@ -566,26 +565,26 @@ pub fn parse_reply_line(
             got: echo.to_string(),
         });
     }
-    let rest: Vec<&str> = rest.iter().copied().filter(|l| !l.trim().is_empty()).collect();
-    if let Some(err) = rest.iter().find_map(|l| {
-        let t = l.trim();
-        (t.len() >= 2 && t.starts_with('*') && t.ends_with('*'))
-            .then(|| ControllerError::from_message(&t[1..t.len() - 1]))
-    }) {
-        if rest.len() == 1 {
-            return Ok(Err(err));
-        }
+    let rest: Vec<&str> = rest
+        .iter()
+        .copied()
+        .filter(|l| !l.trim().is_empty())
+        .collect();
+    if rest.len() == 1
+        && let Some(err) = error_line(rest[0])
+    {
+        return Ok(Err(err));
     }
     if expect_where {
         if rest.len() == 5 {
             return WhereReport::parse(&rest).map(|w| Ok(Reply::Where(w)));
         }
-        if let Some(l) = rest.first() {
-            if !l.trim_start().starts_with('X') {
-                return Err(ReplyError::Garbage {
-                    line: l.to_string(),
-                });
-            }
+        if let Some(l) = rest.first()
+            && !l.trim_start().starts_with('X')
+        {
+            return Err(ReplyError::Garbage {
+                line: l.to_string(),
+            });
         }
         return Err(ReplyError::MalformedWhere(format!(
             "expected 5 lines, got {}",
@@ -598,6 +597,13 @@ pub fn parse_reply_line(
             line: l.to_string(),
         }),
     }
+}
+
+/// A `*message*` line, typed.
+fn error_line(line: &str) -> Option<ControllerError> {
+    let t = line.trim();
+    let inner = t.strip_prefix('*')?.strip_suffix('*')?;
+    Some(ControllerError::from_message(inner))
 }
 
 /// The whole reply the controller prints for `sent` (line without CR): echo, output lines,
