@@ -299,3 +299,27 @@ fn reply_garbage_is_reported() {
         })
     );
 }
+
+#[test]
+fn table_poses_convert_through_the_robot_base() {
+    use knotwork::robot::Puma560;
+    let robot = Puma560 {
+        base: Isometry3::from_parts(
+            Translation3::new(-0.5, 0.1, -0.6),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI / 2.0),
+        ),
+        ..Puma560::bare()
+    };
+    // A table point 0.5 m in front of the base along table −y… is base +x after the base's
+    // 90° yaw: table (−0.5, 0.6, 0.0) ↔ base (500, 0, 600) mm.
+    let pose = Isometry3::translation(-0.5, 0.6, 0.0);
+    let t = Trans::from_table_pose(&robot, &pose);
+    assert!((t.x - 500.0).abs() < 1e-9 && t.y.abs() < 1e-9 && (t.z - 600.0).abs() < 1e-9);
+    // The table's axes are the base's yawed by −90°: a = 0, so o = 0 and t = −90.
+    assert_eq!(
+        (num(t.o), num(t.a), num(t.t)),
+        ("0.00".into(), "0.00".into(), "-90.00".into())
+    );
+    let back = t.to_table_pose(&robot);
+    assert!((back.translation.vector - pose.translation.vector).norm() < 1e-12);
+}

@@ -274,6 +274,20 @@ impl Puma560 {
         out
     }
 
+    /// Tool points (table frame) along the joint-interpolated path `from → to`, `n + 1` points
+    /// evenly spaced in the path parameter — what a controller's MOVE sweeps, for previews and
+    /// clearance checks.
+    pub fn joint_path_points(&self, from: &Joints, to: &Joints, n: usize) -> Vec<Point3<f64>> {
+        let n = n.max(1);
+        (0..=n)
+            .map(|k| {
+                let s = k as f64 / n as f64;
+                let q: Joints = std::array::from_fn(|i| from[i] + s * (to[i] - from[i]));
+                self.fk(&q) * Point3::origin()
+            })
+            .collect()
+    }
+
     /// The flange pose in DH frame 0 that puts the tool at `pose` (table frame).
     pub fn flange_target(&self, pose: &Isometry3<f64>) -> Isometry3<f64> {
         self.base.inverse() * pose * self.tool.inverse()

@@ -9,6 +9,7 @@ pub mod controller;
 pub mod kinematics;
 pub mod port;
 pub mod val2;
+pub mod workspace;
 
 pub use kinematics::{
     Arm, Config, Elbow, IkError, IkSolution, JointLimits, Joints, Puma560, Wrist,

@@ -27,6 +27,13 @@ impl BytePort for Box<dyn SerialPort> {
     }
 }
 
+/// So a host can hold "a real port or a pty" in one type: `ValClient<Box<dyn BytePort>>`.
+impl BytePort for Box<dyn BytePort> {
+    fn set_read_timeout(&mut self, timeout: Duration) -> io::Result<()> {
+        self.as_mut().set_read_timeout(timeout)
+    }
+}
+
 /// Opens a real serial port (or a pty's device path) at `baud`, 8N1, no flow control.
 /// `available_ports()` does not list ptys, so the path is always typed by the user.
 pub fn open_serial(path: &str, baud: u32) -> Result<Box<dyn SerialPort>, serialport::Error> {

@@ -41,7 +41,7 @@
 //! limit), `*Straight-line motion can't alter configuration*` (MOVES with a RIGHTY/… setting the
 //! arm is not in), `*Invalid argument*`, `*Unknown command*`.
 
-use super::kinematics::{Arm, Config, Elbow, Joints, Wrist};
+use super::kinematics::{Arm, Config, Elbow, Joints, Puma560, Wrist};
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -104,6 +104,17 @@ impl Trans {
             Translation3::new(self.x / 1000.0, self.y / 1000.0, self.z / 1000.0),
             rot,
         )
+    }
+
+    /// The location that puts `robot`'s tool at `pose` (table frame): the controller's TRANS
+    /// is in the robot base frame and refers to the same tool.
+    pub fn from_table_pose(robot: &Puma560, pose: &Isometry3<f64>) -> Trans {
+        Trans::from_pose(&(robot.base.inverse() * pose))
+    }
+
+    /// The tool pose in the table frame for this location.
+    pub fn to_table_pose(&self, robot: &Puma560) -> Isometry3<f64> {
+        robot.base * self.to_pose()
     }
 
     /// The rotation alone.
