@@ -93,6 +93,9 @@ pub trait Cell: Send {
     /// The gripper closes (`close`) or opens with the tool at `tool_pose` (table frame) at
     /// simulated time `time_s`.
     fn gripper(&mut self, close: bool, tool_pose: &Isometry3<f64>, time_s: f64);
+    /// Simulated time passes with the arm still (the gripper's own travel time after
+    /// [`gripper`](Self::gripper)), so rope physics can settle. Default: nothing.
+    fn idle(&mut self, _start_s: f64, _duration_s: f64) {}
 }
 
 impl<C: Cell + ?Sized> Cell for Box<C> {
@@ -101,6 +104,9 @@ impl<C: Cell + ?Sized> Cell for Box<C> {
     }
     fn gripper(&mut self, close: bool, tool_pose: &Isometry3<f64>, time_s: f64) {
         (**self).gripper(close, tool_pose, time_s)
+    }
+    fn idle(&mut self, start_s: f64, duration_s: f64) {
+        (**self).idle(start_s, duration_s)
     }
 }
 
@@ -114,6 +120,10 @@ impl<C: Cell> Cell for Arc<Mutex<C>> {
     fn gripper(&mut self, close: bool, tool_pose: &Isometry3<f64>, time_s: f64) {
         let mut g = self.lock().unwrap_or_else(|p| p.into_inner());
         g.gripper(close, tool_pose, time_s)
+    }
+    fn idle(&mut self, start_s: f64, duration_s: f64) {
+        let mut g = self.lock().unwrap_or_else(|p| p.into_inner());
+        g.idle(start_s, duration_s)
     }
 }
 
@@ -342,6 +352,7 @@ impl<C: Cell> SimController<C> {
                 let pose = self.options.robot.fk(&self.joints);
                 self.cell.gripper(close, &pose, self.clock_s);
                 self.hand = if close { Hand::Closed } else { Hand::Open };
+                self.cell.idle(self.clock_s, self.options.gripper_time);
                 self.pass_time(self.options.gripper_time);
             }
             ValCommand::Ready => self.joint_move(QR)?,
