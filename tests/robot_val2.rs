@@ -323,3 +323,44 @@ fn table_poses_convert_through_the_robot_base() {
     let back = t.to_table_pose(&robot);
     assert!((back.translation.vector - pose.translation.vector).norm() < 1e-12);
 }
+
+mod properties {
+    use super::*;
+    use knotwork::robot::val2::parse_reply_line;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Whatever arrives on the line, the controller's parser and the client's reply parser
+        /// answer (with an error at worst) and never panic.
+        #[test]
+        fn parsers_never_panic(s in "\\PC{0,80}", where_ in any::<bool>()) {
+            let _ = ValCommand::parse(&s);
+            let _ = parse_reply_line("WHERE", where_, &s);
+            let _ = parse_reply_line("WHERE", where_, &format!("WHERE\r\n{s}\r\n."));
+            let mut c = SimController::new(NullCell, ControllerOptions::default());
+            let out = c.handle_line(&s);
+            prop_assert!(out.ends_with(b"."));
+        }
+
+        /// Any location we format parses back to itself within the line's rounding.
+        #[test]
+        fn formatted_locations_parse_back(
+            v in proptest::array::uniform6(-2000.0f64..2000.0),
+        ) {
+            let t = trans(v[0], v[1], v[2], v[3] / 10.0, v[4] / 10.0, v[5] / 10.0);
+            for cmd in [ValCommand::Move(t), ValCommand::MoveStraight(t)] {
+                let line = cmd.line();
+                let back = ValCommand::parse(&line).expect("parses").expect("command");
+                prop_assert_eq!(back.line(), line);
+                let (ValCommand::Move(b) | ValCommand::MoveStraight(b)) = back else {
+                    panic!("{back:?}")
+                };
+                for (x, y) in [(b.x, t.x), (b.y, t.y), (b.z, t.z), (b.o, t.o), (b.a, t.a), (b.t, t.t)] {
+                    prop_assert!((x - y).abs() <= 0.005 + 1e-9);
+                }
+            }
+        }
+    }
+}
