@@ -142,3 +142,48 @@ fn pointing_down_in_front_needs_the_flipped_wrist() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn tracking_a_wrist_turn_runs_out_of_joint_six() {
+    let w = ws();
+    let q0 = w.check_pose(&down(0.5, 0.0, 0.3, 0.0)).expect("start");
+    let (pos, neg) = w.joint6_headroom(&q0);
+    // Joint 6 has (266 − 2)° each side of zero in all, split by where it starts (≈ 17° here,
+    // so ≈ 247° one way and ≈ 281° the other).
+    assert!((pos + neg - 528f64.to_radians()).abs() < 1e-9);
+    let least = pos.min(neg).to_degrees();
+    assert!(least > 240.0 && least < 255.0, "{least}");
+    // Turn the gripper about the vertical by 260° in 1° steps: the continuous branch needs
+    // joint 6 to travel 260°, which fits one way but not the other.
+    let turn: Vec<Isometry3<f64>> = (0..=260)
+        .map(|d| down(0.5, 0.0, 0.3, (d as f64).to_radians()))
+        .collect();
+    let back: Vec<Isometry3<f64>> = (0..=260)
+        .map(|d| down(0.5, 0.0, 0.3, -(d as f64).to_radians()))
+        .collect();
+    let a = w.track(Some(&q0), &turn);
+    let b = w.track(Some(&q0), &back);
+    // Exactly one sense fits, the one with more headroom.
+    assert!(a.is_ok() != b.is_ok(), "{a:?} {b:?}");
+    let (ok, fail) = if a.is_ok() { (a, b) } else { (b, a) };
+    let path = ok.expect("fits");
+    assert_eq!(path.len(), 261);
+    for k in 1..path.len() {
+        assert!((path[k][5] - path[k - 1][5]).abs() < 2f64.to_radians());
+    }
+    assert!((path[260][5] - path[0][5]).abs() > 259f64.to_radians());
+    match fail {
+        Err(UnsafePose::OnPath { index, reason }) => {
+            // It fails one step past the headroom.
+            assert!(
+                (index as f64 - least.ceil()).abs() <= 1.0,
+                "{index} vs {least}"
+            );
+            assert!(
+                matches!(*reason, UnsafePose::JointLimit { joint: 6, .. }),
+                "{reason:?}"
+            );
+        }
+        other => panic!("{other:?}"),
+    }
+}

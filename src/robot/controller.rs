@@ -11,7 +11,7 @@
 //! take `max_i |Δq_i| / v_i` (v = [`ControllerOptions::joint_speed`]); straight lines take the
 //! longer of distance / linear speed and rotation / angular speed. SPEED n scales both by n/100.
 
-use super::kinematics::{Config, IkError, Joints, Puma560, QR};
+use super::kinematics::{Config, IkError, Joints, Puma560, QR, unwrap_toward};
 use super::port::{BytePort, is_timeout, pty_pair};
 use super::val2::{self, ControllerError, Hand, Trans, ValCommand, WhereReport};
 use nalgebra::Isometry3;
@@ -413,13 +413,15 @@ impl<C: Cell> SimController<C> {
             let sol = robot
                 .ik_config(&pose, self.config, Some(&prev))
                 .map_err(|_| ControllerError::LocationOutOfRange)?;
-            if let Some(j) = robot.limits.first_violation(&sol.joints) {
+            // Follow the continuous branch: a straight line cannot jump a joint by a turn.
+            let q = unwrap_toward(&sol.joints, &prev);
+            if let Some(j) = robot.limits.first_violation(&q) {
                 return Err(ControllerError::JointLimit(j as u8 + 1));
             }
-            if (0..6).any(|i| (sol.joints[i] - prev[i]).abs() > STRAIGHT_MAX_JOINT_STEP) {
+            if (0..6).any(|i| (q[i] - prev[i]).abs() > STRAIGHT_MAX_JOINT_STEP) {
                 return Err(ControllerError::StraightLineConfig);
             }
-            waypoints.push(sol.joints);
+            waypoints.push(q);
         }
         let scale = self.speed as f64 / 100.0;
         let duration =

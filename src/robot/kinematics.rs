@@ -58,6 +58,13 @@ pub const QN: Joints = [0.0, PI / 4.0, -PI, 0.0, PI / 4.0, 0.0];
 /// Slack allowed on a joint limit so round-off on a pose at the limit is not refused (rad).
 const LIMIT_SLACK: f64 = 1e-9;
 
+/// `q` with each joint moved by whole turns to lie within π of `reference` — the continuous
+/// branch when following a path sample by sample (check the limits afterwards: the continuous
+/// branch may cross a limit that a 2π jump would dodge, and the arm cannot jump).
+pub fn unwrap_toward(q: &Joints, reference: &Joints) -> Joints {
+    std::array::from_fn(|i| reference[i] + wrap(q[i] - reference[i]))
+}
+
 /// Shoulder: which side of the shoulder the wrist centre lies.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]

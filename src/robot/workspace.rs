@@ -4,7 +4,7 @@
 //! joint-interpolated motions are checked too, because a MOVE between two safe poses can
 //! sweep the tool through the table.
 
-use super::kinematics::{Config, IkError, Joints, Puma560};
+use super::kinematics::{Config, IkError, Joints, Puma560, unwrap_toward};
 use nalgebra::{Isometry3, Point3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -46,6 +46,11 @@ pub enum UnsafePose {
         upper_deg: f64,
         margin_deg: f64,
         config: ConfigName,
+    },
+    #[error("pose {index} of the path: {reason}")]
+    OnPath {
+        index: usize,
+        reason: Box<UnsafePose>,
     },
     #[error(
         "the joint-interpolated path leaves the workspace at {fraction:.2} of the way: {reason}"
@@ -157,5 +162,52 @@ impl Workspace {
             }
         }
         Ok(())
+    }
+
+    /// Follows a sequence of tool poses (e.g. a straight line or a carried rope point sampled
+    /// finely) on the continuous joint branch from `start` (or from the first pose's own
+    /// solution), checking every pose. This is how the planner learns whether a wrist turn fits:
+    /// joint 6 is unwrapped sample to sample, so running out of its ±266° shows up as a limit
+    /// error instead of a silent 360° jump.
+    pub fn track(
+        &self,
+        start: Option<&Joints>,
+        poses: &[Isometry3<f64>],
+    ) -> Result<Vec<Joints>, UnsafePose> {
+        let mut out: Vec<Joints> = Vec::with_capacity(poses.len());
+        for (index, pose) in poses.iter().enumerate() {
+            let on_path = |reason: UnsafePose| UnsafePose::OnPath {
+                index,
+                reason: Box::new(reason),
+            };
+            let prev = out.last().copied().or(start.copied());
+            self.check_point(&(pose * Point3::origin()))
+                .map_err(on_path)?;
+            let sol = self
+                .robot
+                .ik_config(pose, self.config, prev.as_ref())
+                .map_err(|IkError::OutOfReach| on_path(UnsafePose::OutOfReach))?;
+            let q = match prev {
+                Some(p) => unwrap_toward(&sol.joints, &p),
+                None => sol.joints,
+            };
+            self.check_joints(&q).map_err(on_path)?;
+            out.push(q);
+        }
+        Ok(out)
+    }
+
+    /// How far (rad) joint 6 can still turn from `q` in the positive and the negative sense
+    /// before its limit less the margin. With the tool offset along the approach axis, turning
+    /// the gripper about its approach axis moves joint 6 alone, so this is the yaw the gripper
+    /// has left each way (positive = counterclockwise about the approach axis, which is
+    /// clockwise seen from the camera when the tool points down).
+    pub fn joint6_headroom(&self, q: &Joints) -> (f64, f64) {
+        let l = &self.robot.limits;
+        let m = self.limit_margin;
+        (
+            (l.upper[5] - m - q[5]).max(0.0),
+            (q[5] - (l.lower[5] + m)).max(0.0),
+        )
     }
 }
