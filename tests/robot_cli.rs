@@ -1,5 +1,8 @@
 //! `knotwork puma fk|ik` and `knotwork sim-controller`, run as the built binary.
 
+// Joint vectors are compared index by index on purpose: the index is the joint number.
+#![allow(clippy::needless_range_loop)]
+
 use knotwork::robot::client::{ClientOptions, ValClient};
 use knotwork::robot::port::open_serial;
 use serde_json::Value;

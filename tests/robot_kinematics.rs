@@ -1,6 +1,9 @@
 //! PUMA 560 kinematics: the toolbox's named poses, configuration naming, limits, base and tool,
 //! and the FK∘IK round trip on 100 000 random in-limit configurations.
 
+// Joint vectors are compared index by index on purpose: the index is the joint number.
+#![allow(clippy::needless_range_loop)]
+
 use knotwork::robot::kinematics::{D1, QN, QR, QS, QZ};
 use knotwork::robot::{Arm, Config, Elbow, JointLimits, Joints, Puma560, Wrist};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};

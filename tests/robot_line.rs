@@ -2,6 +2,9 @@
 //! controller errors become typed errors, a silent controller times out, garbage is reported,
 //! and the transcript keeps everything up to a fault.
 
+// Joint vectors are compared index by index on purpose: the index is the joint number.
+#![allow(clippy::needless_range_loop)]
+
 use knotwork::robot::client::{ClientError, ClientOptions, Direction, ValClient};
 use knotwork::robot::controller::{
     CellEvent, ControllerOptions, Fault, MotionKind, NullCell, RecordingCell, SimController,

@@ -299,3 +299,68 @@ fn reply_garbage_is_reported() {
         })
     );
 }
+
+#[test]
+fn table_poses_convert_through_the_robot_base() {
+    use knotwork::robot::Puma560;
+    let robot = Puma560 {
+        base: Isometry3::from_parts(
+            Translation3::new(-0.5, 0.1, -0.6),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), PI / 2.0),
+        ),
+        ..Puma560::bare()
+    };
+    // A table point 0.5 m in front of the base along table −y… is base +x after the base's
+    // 90° yaw: table (−0.5, 0.6, 0.0) ↔ base (500, 0, 600) mm.
+    let pose = Isometry3::translation(-0.5, 0.6, 0.0);
+    let t = Trans::from_table_pose(&robot, &pose);
+    assert!((t.x - 500.0).abs() < 1e-9 && t.y.abs() < 1e-9 && (t.z - 600.0).abs() < 1e-9);
+    // The table's axes are the base's yawed by −90°: a = 0, so o = 0 and t = −90.
+    assert_eq!(
+        (num(t.o), num(t.a), num(t.t)),
+        ("0.00".into(), "0.00".into(), "-90.00".into())
+    );
+    let back = t.to_table_pose(&robot);
+    assert!((back.translation.vector - pose.translation.vector).norm() < 1e-12);
+}
+
+mod properties {
+    use super::*;
+    use knotwork::robot::val2::parse_reply_line;
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+
+        /// Whatever arrives on the line, the controller's parser and the client's reply parser
+        /// answer (with an error at worst) and never panic.
+        #[test]
+        fn parsers_never_panic(s in "\\PC{0,80}", where_ in any::<bool>()) {
+            let _ = ValCommand::parse(&s);
+            let _ = parse_reply_line("WHERE", where_, &s);
+            let _ = parse_reply_line("WHERE", where_, &format!("WHERE\r\n{s}\r\n."));
+            let mut c = SimController::new(NullCell, ControllerOptions::default());
+            let out = c.handle_line(&s);
+            prop_assert!(out.ends_with(b"."));
+        }
+
+        /// Any location we format parses back to itself within the line's rounding.
+        #[test]
+        fn formatted_locations_parse_back(
+            v in proptest::array::uniform6(-2000.0f64..2000.0),
+        ) {
+            let t = trans(v[0], v[1], v[2], v[3] / 10.0, v[4] / 10.0, v[5] / 10.0);
+            for cmd in [ValCommand::Move(t), ValCommand::MoveStraight(t)] {
+                let line = cmd.line();
+                let back = ValCommand::parse(&line).expect("parses").expect("command");
+                prop_assert_eq!(back.line(), line);
+                let (ValCommand::Move(b) | ValCommand::MoveStraight(b)) = back else {
+                    panic!("{back:?}")
+                };
+                for (x, y) in [(b.x, t.x), (b.y, t.y), (b.z, t.z), (b.o, t.o), (b.a, t.a), (b.t, t.t)] {
+                    prop_assert!((x - y).abs() <= 0.005 + 1e-9);
+                }
+            }
+        }
+    }
+}

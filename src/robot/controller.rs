@@ -11,7 +11,7 @@
 //! take `max_i |Δq_i| / v_i` (v = [`ControllerOptions::joint_speed`]); straight lines take the
 //! longer of distance / linear speed and rotation / angular speed. SPEED n scales both by n/100.
 
-use super::kinematics::{Config, IkError, Joints, Puma560, QR};
+use super::kinematics::{Config, IkError, Joints, Puma560, QR, unwrap_toward};
 use super::port::{BytePort, is_timeout, pty_pair};
 use super::val2::{self, ControllerError, Hand, Trans, ValCommand, WhereReport};
 use nalgebra::Isometry3;
@@ -93,6 +93,9 @@ pub trait Cell: Send {
     /// The gripper closes (`close`) or opens with the tool at `tool_pose` (table frame) at
     /// simulated time `time_s`.
     fn gripper(&mut self, close: bool, tool_pose: &Isometry3<f64>, time_s: f64);
+    /// Simulated time passes with the arm still (the gripper's own travel time after
+    /// [`gripper`](Self::gripper)), so rope physics can settle. Default: nothing.
+    fn idle(&mut self, _start_s: f64, _duration_s: f64) {}
 }
 
 impl<C: Cell + ?Sized> Cell for Box<C> {
@@ -101,6 +104,9 @@ impl<C: Cell + ?Sized> Cell for Box<C> {
     }
     fn gripper(&mut self, close: bool, tool_pose: &Isometry3<f64>, time_s: f64) {
         (**self).gripper(close, tool_pose, time_s)
+    }
+    fn idle(&mut self, start_s: f64, duration_s: f64) {
+        (**self).idle(start_s, duration_s)
     }
 }
 
@@ -115,6 +121,10 @@ impl<C: Cell> Cell for Arc<Mutex<C>> {
         let mut g = self.lock().unwrap_or_else(|p| p.into_inner());
         g.gripper(close, tool_pose, time_s)
     }
+    fn idle(&mut self, start_s: f64, duration_s: f64) {
+        let mut g = self.lock().unwrap_or_else(|p| p.into_inner());
+        g.idle(start_s, duration_s)
+    }
 }
 
 /// The arm alone: nothing to move.
@@ -127,6 +137,9 @@ impl Cell for NullCell {
 }
 
 /// What a [`RecordingCell`] saw.
+// Events are few and kept for tests and traces; boxing the big variant would only make
+// matching on them clumsier.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum CellEvent {
     Motion {
@@ -339,6 +352,7 @@ impl<C: Cell> SimController<C> {
                 let pose = self.options.robot.fk(&self.joints);
                 self.cell.gripper(close, &pose, self.clock_s);
                 self.hand = if close { Hand::Closed } else { Hand::Open };
+                self.cell.idle(self.clock_s, self.options.gripper_time);
                 self.pass_time(self.options.gripper_time);
             }
             ValCommand::Ready => self.joint_move(QR)?,
@@ -399,13 +413,15 @@ impl<C: Cell> SimController<C> {
             let sol = robot
                 .ik_config(&pose, self.config, Some(&prev))
                 .map_err(|_| ControllerError::LocationOutOfRange)?;
-            if let Some(j) = robot.limits.first_violation(&sol.joints) {
+            // Follow the continuous branch: a straight line cannot jump a joint by a turn.
+            let q = unwrap_toward(&sol.joints, &prev);
+            if let Some(j) = robot.limits.first_violation(&q) {
                 return Err(ControllerError::JointLimit(j as u8 + 1));
             }
-            if (0..6).any(|i| (sol.joints[i] - prev[i]).abs() > STRAIGHT_MAX_JOINT_STEP) {
+            if (0..6).any(|i| (q[i] - prev[i]).abs() > STRAIGHT_MAX_JOINT_STEP) {
                 return Err(ControllerError::StraightLineConfig);
             }
-            waypoints.push(sol.joints);
+            waypoints.push(q);
         }
         let scale = self.speed as f64 / 100.0;
         let duration =

@@ -41,7 +41,7 @@
 //! limit), `*Straight-line motion can't alter configuration*` (MOVES with a RIGHTY/… setting the
 //! arm is not in), `*Invalid argument*`, `*Unknown command*`.
 
-use super::kinematics::{Arm, Config, Elbow, Joints, Wrist};
+use super::kinematics::{Arm, Config, Elbow, Joints, Puma560, Wrist};
 use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -104,6 +104,17 @@ impl Trans {
             Translation3::new(self.x / 1000.0, self.y / 1000.0, self.z / 1000.0),
             rot,
         )
+    }
+
+    /// The location that puts `robot`'s tool at `pose` (table frame): the controller's TRANS
+    /// is in the robot base frame and refers to the same tool.
+    pub fn from_table_pose(robot: &Puma560, pose: &Isometry3<f64>) -> Trans {
+        Trans::from_pose(&(robot.base.inverse() * pose))
+    }
+
+    /// The tool pose in the table frame for this location.
+    pub fn to_table_pose(&self, robot: &Puma560) -> Isometry3<f64> {
+        robot.base * self.to_pose()
     }
 
     /// The rotation alone.
@@ -255,14 +266,14 @@ impl ValCommand {
                     .trim()
                     .parse()
                     .map_err(|_| ControllerError::InvalidArgument)?;
-                if !(v >= 1.0 && v <= 100.0 && v.fract() == 0.0) {
+                if !((1.0..=100.0).contains(&v) && v.fract() == 0.0) {
                     return Err(ControllerError::InvalidArgument);
                 }
                 ValCommand::Speed(v as u8)
             }
             "MOVE" | "MOVES" => {
                 let rest = rest.trim();
-                let cmd = if let Some(args) = call_args(rest, "TRANS") {
+                if let Some(args) = call_args(rest, "TRANS") {
                     let v = numbers::<6>(args)?;
                     let t = Trans {
                         x: v[0],
@@ -284,8 +295,7 @@ impl ValCommand {
                     ValCommand::MoveJoints(numbers::<6>(args)?.map(f64::to_radians))
                 } else {
                     return Err(ControllerError::InvalidArgument);
-                };
-                cmd
+                }
             }
             "OPENI" | "CLOSEI" | "READY" | "WHERE" if !rest.trim().is_empty() => {
                 return Err(ControllerError::InvalidArgument);
@@ -571,25 +581,21 @@ pub fn parse_reply_line(
         .copied()
         .filter(|l| !l.trim().is_empty())
         .collect();
-    if let Some(err) = rest.iter().find_map(|l| {
-        let t = l.trim();
-        (t.len() >= 2 && t.starts_with('*') && t.ends_with('*'))
-            .then(|| ControllerError::from_message(&t[1..t.len() - 1]))
-    }) {
-        if rest.len() == 1 {
-            return Ok(Err(err));
-        }
+    if rest.len() == 1
+        && let Some(err) = error_line(rest[0])
+    {
+        return Ok(Err(err));
     }
     if expect_where {
         if rest.len() == 5 {
             return WhereReport::parse(&rest).map(|w| Ok(Reply::Where(w)));
         }
-        if let Some(l) = rest.first() {
-            if !l.trim_start().starts_with('X') {
-                return Err(ReplyError::Garbage {
-                    line: l.to_string(),
-                });
-            }
+        if let Some(l) = rest.first()
+            && !l.trim_start().starts_with('X')
+        {
+            return Err(ReplyError::Garbage {
+                line: l.to_string(),
+            });
         }
         return Err(ReplyError::MalformedWhere(format!(
             "expected 5 lines, got {}",
@@ -602,6 +608,13 @@ pub fn parse_reply_line(
             line: l.to_string(),
         }),
     }
+}
+
+/// A `*message*` line, typed.
+fn error_line(line: &str) -> Option<ControllerError> {
+    let t = line.trim();
+    let inner = t.strip_prefix('*')?.strip_suffix('*')?;
+    Some(ControllerError::from_message(inner))
 }
 
 /// The whole reply the controller prints for `sent` (line without CR): echo, output lines,
