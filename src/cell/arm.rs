@@ -457,6 +457,9 @@ impl Workcell for ArmWorkcell {
     }
 }
 
+/// One command of a dry run: its binding (none for `create`) and its arm plan.
+type PlannedStep = (Option<Bound>, ArmPlan);
+
 impl ArmWorkcell {
     /// Plans every command of a program on the latest frame without sending anything, the held
     /// point and arm state carried from command to command as they would be (paper §5: motions
@@ -473,7 +476,7 @@ impl ArmWorkcell {
     fn dry_run_plans(
         &self,
         program: &Program,
-    ) -> Result<Vec<(Option<Bound>, ArmPlan)>, (usize, CellError)> {
+    ) -> Result<Vec<PlannedStep>, (usize, CellError)> {
         let frame = self.frame.as_ref().ok_or((
             0,
             CellError("no image of the rope yet: run `create` first".into()),

@@ -9,6 +9,7 @@ mod graph;
 mod puma;
 mod render;
 mod run;
+mod trials;
 mod sim_bench;
 mod sim_controller;
 mod trace;
@@ -41,6 +42,8 @@ pub enum Command {
     Trace(trace::TraceArgs),
     /// Run a program (.knot or .seg) on the simulated cell or a real arm (--port).
     Run(run::RunArgs),
+    /// Measure how robustly a program ties: many seeds and ropes on the simulated cell.
+    Trials(trials::TrialsArgs),
     /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
     Render(render::RenderArgs),
     /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
@@ -81,6 +84,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::SimController(a)) => sim_controller::run(a),
         Some(Command::Trace(a)) => trace::run(a),
         Some(Command::Run(a)) => run::run(a),
+        Some(Command::Trials(a)) => trials::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::SimBench(a)) => sim_bench::run(a),
         None => {

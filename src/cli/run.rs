@@ -5,6 +5,7 @@
 
 use super::CliError;
 use crate::camera::Camera;
+use crate::cell::runner::{Step, run_program};
 use crate::cell::{ArmWorkcell, SimulatedOptions, Workcell};
 use crate::lang::parametric::{Command, Program, parse};
 use crate::lang::segment_compile::compile_text;
@@ -160,103 +161,52 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Runs every command; returns the final Gauss code.
-fn run_all(
-    cell: &mut ArmWorkcell,
-    program: &Program,
-    mut session: Option<&mut Session>,
-) -> Result<Option<String>, CliError> {
+/// Runs every command with progress on stdout; returns the final Gauss code.
+fn run_all(cell: &mut ArmWorkcell, program: &Program, mut session: Option<&mut Session>) -> Result<Option<String>, CliError> {
     let total = program.statements.len();
-    let record = |session: &mut Option<&mut Session>,
-                  index: usize,
-                  text: String,
-                  started: f64,
-                  outcome: String,
-                  ex: Option<&crate::cell::Executed>| {
+    let mut started = now();
+    let outcome = run_program(cell, program, |step| {
+        let (index, text, result) = match step {
+            Step::AddedImage { before, result } => {
+                let which = if before { "initial" } else { "final" };
+                if let Ok(ex) = result
+                    && let Some(f) = &ex.frame
+                {
+                    println!("[{}/{total}] create ({which} image): {} segments, gauss code '{}'", if before { 0 } else { total }, f.graph.segment_count(), f.graph.gauss_code());
+                }
+                (if before { 0 } else { total + 1 }, "create".to_string(), result)
+            }
+            Step::Command { index, line, command, result } => {
+                if let Ok(ex) = result {
+                    let note = match &ex.frame {
+                        Some(f) => format!(": {} segments, gauss code '{}' ({:.1} ms vision)", f.graph.segment_count(), f.graph.gauss_code(), f.vision_ms),
+                        None => String::new(),
+                    };
+                    println!("[{}/{total}] line {line}: {command}{note}", index + 1);
+                }
+                (index + 1, command.to_string(), result)
+            }
+        };
         if let Some(s) = session.as_deref_mut() {
-            let frame = ex
-                .and_then(|e| e.frame.as_ref())
-                .and_then(|f| s.save_frame(index, &f.image).ok());
-            let gauss_code = ex
-                .and_then(|e| e.frame.as_ref())
-                .map(|f| f.graph.gauss_code());
+            let ex = result.as_ref().ok();
+            let frame = ex.and_then(|e| e.frame.as_ref()).and_then(|f| s.save_frame(index, &f.image).ok());
+            let gauss_code = ex.and_then(|e| e.frame.as_ref()).map(|f| f.graph.gauss_code());
             let transcript = ex.map(|e| e.transcript.clone()).unwrap_or_default();
-            let _ = s.record(CommandRecord {
-                index,
-                text,
-                clicks: vec![],
-                started,
-                finished: now(),
-                outcome,
-                frame,
-                gauss_code,
-                transcript,
-            });
+            let outcome = match result {
+                Ok(_) => "ok".to_string(),
+                Err(e) => format!("error: {e}"),
+            };
+            let _ = s.record(CommandRecord { index, text, clicks: vec![], started, finished: now(), outcome, frame, gauss_code, transcript });
         }
-    };
-    if program.commands().next() != Some(&Command::Create) {
-        let t0 = now();
-        let ex = cell
-            .execute(&Command::Create)
-            .map_err(|e| CliError::rejected(format!("initial image: {e}")))?;
-        let g = ex
-            .frame
-            .as_ref()
-            .map(|f| f.graph.gauss_code())
-            .unwrap_or_default();
-        println!(
-            "[0/{total}] create (initial image): {} segments, gauss code '{g}'",
-            cell.frame().map_or(0, |f| f.graph.segment_count())
-        );
-        record(&mut session, 0, "create".into(), t0, "ok".into(), Some(&ex));
+        started = now();
+    });
+    if let Some((i, line, e)) = outcome.failure {
+        return Err(match program.statements.get(i) {
+            Some(st) if line > 0 => CliError::rejected(format!("command {} (line {line}: {}): {e}", i + 1, st.command)),
+            _ => CliError::rejected(e.to_string()),
+        });
     }
-    for (i, st) in program.statements.iter().enumerate() {
-        let next = program.statements.get(i + 1).map(|s| &s.command);
-        let t0 = now();
-        match cell.execute_with(&st.command, next) {
-            Ok(ex) => {
-                let note = match &ex.frame {
-                    Some(f) => format!(
-                        ": {} segments, gauss code '{}' ({:.1} ms vision)",
-                        f.graph.segment_count(),
-                        f.graph.gauss_code(),
-                        f.vision_ms
-                    ),
-                    None => String::new(),
-                };
-                println!("[{}/{total}] line {}: {}{note}", i + 1, st.line, st.command);
-                record(
-                    &mut session,
-                    i + 1,
-                    st.command.to_string(),
-                    t0,
-                    "ok".into(),
-                    Some(&ex),
-                );
-            }
-            Err(e) => {
-                record(
-                    &mut session,
-                    i + 1,
-                    st.command.to_string(),
-                    t0,
-                    format!("error: {e}"),
-                    None,
-                );
-                return Err(CliError::rejected(format!(
-                    "command {} (line {}: {}): {e}",
-                    i + 1,
-                    st.line,
-                    st.command
-                )));
-            }
-        }
-    }
-    if program.commands().last() != Some(&Command::Create) {
-        cell.execute(&Command::Create)
-            .map_err(|e| CliError::rejected(format!("final image: {e}")))?;
-    }
-    Ok(cell.frame().map(|f| f.graph.gauss_code()))
+    Ok(outcome.final_gauss_code)
 }
 
 /// Plans every command on the first image without sending anything, and draws them.
