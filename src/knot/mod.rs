@@ -2,6 +2,7 @@
 //! numbered from the standing end and whose vertices are crossings and the two ends.
 
 mod graph;
+pub mod identity;
 mod rope_file;
 
 pub use graph::{Crossing, GraphError, KnotGraph, OverRule, Passage, RawCrossing, Segment, Vertex};
