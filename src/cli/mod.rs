@@ -3,6 +3,7 @@
 //! `Result<(), CliError>`; `main` prints the error and sets the exit code.
 
 mod graph;
+mod identify;
 
 use clap::{Parser, Subcommand};
 
@@ -18,6 +19,8 @@ pub struct Cli {
 pub enum Command {
     /// Build the knot graph of a rope file: segments, crossings, signed Gauss code.
     Graph(graph::GraphArgs),
+    /// Name the knot in a rope file: close it, simplify, compute Alexander/Jones, look it up.
+    Identify(identify::IdentifyArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -47,6 +50,7 @@ impl CliError {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Some(Command::Graph(a)) => graph::run(a),
+        Some(Command::Identify(a)) => identify::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()

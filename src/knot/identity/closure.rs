@@ -13,7 +13,7 @@ use crate::knot::KnotGraph;
 use serde::Serialize;
 
 /// Which way the ends are joined.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Closure {
     /// Ends lifted and joined above everything: the closing arc crosses over every strand.

@@ -82,8 +82,7 @@ pub fn kauffman_bracket(d: &Diagram) -> Option<Laurent> {
         }
         let mut next: HashMap<Vec<u16>, Laurent> = HashMap::with_capacity(states.len() * 2);
         for (key, poly) in &states {
-            for (smoothing, pairs) in [(1i32, [(0usize, 1usize), (2, 3)]), (-1, [(0, 3), (1, 2)])]
-            {
+            for (smoothing, pairs) in [(1i32, [(0usize, 1usize), (2, 3)]), (-1, [(0, 3), (1, 2)])] {
                 let mut uf = UnionFind::new(b + 4);
                 for (i, &p) in key.iter().enumerate() {
                     uf.union(i, p as usize);

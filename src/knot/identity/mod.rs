@@ -109,7 +109,10 @@ impl std::fmt::Display for Identification {
 }
 
 fn to_i64(p: &Laurent) -> Option<Vec<i64>> {
-    p.coefficients().iter().map(|&c| i64::try_from(c).ok()).collect()
+    p.coefficients()
+        .iter()
+        .map(|&c| i64::try_from(c).ok())
+        .collect()
 }
 
 /// Identifies a closed knot diagram: simplifies it, computes its invariants, names it.

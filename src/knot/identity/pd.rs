@@ -125,7 +125,9 @@ impl Diagram {
         while !map.contains_key(&e) {
             map.insert(e, next);
             next += 1;
-            let Some(&(i, under)) = head.get(&e) else { break };
+            let Some(&(i, under)) = head.get(&e) else {
+                break;
+            };
             let x = &self.crossings[i];
             e = if under { x.uo } else { x.oo };
         }
@@ -194,8 +196,7 @@ impl Diagram {
             i = j;
             s = (t + 2) % 4;
         }
-        if steps != 2 * n || under_seen.iter().any(|u| !u) || over_in.iter().any(|o| o.is_none())
-        {
+        if steps != 2 * n || under_seen.iter().any(|u| !u) || over_in.iter().any(|o| o.is_none()) {
             return Err(PdError::NotAKnot);
         }
         // Labels to u32 densely.
@@ -209,9 +210,21 @@ impl Diagram {
             let l: Vec<u32> = x.iter().map(|&v| id(v)).collect();
             let positive = over_in[i] == Some(3);
             crossings.push(if positive {
-                Xing { ui: l[0], oo: l[1], uo: l[2], oi: l[3], sign: 1 }
+                Xing {
+                    ui: l[0],
+                    oo: l[1],
+                    uo: l[2],
+                    oi: l[3],
+                    sign: 1,
+                }
             } else {
-                Xing { ui: l[0], oi: l[1], uo: l[2], oo: l[3], sign: -1 }
+                Xing {
+                    ui: l[0],
+                    oi: l[1],
+                    uo: l[2],
+                    oo: l[3],
+                    sign: -1,
+                }
             });
         }
         Ok(Diagram { crossings })
@@ -236,9 +249,21 @@ impl Diagram {
             next += 2;
             // Left strand a → x (moves right), right strand b → y (moves left).
             crossings.push(if g > 0 {
-                Xing { ui: b, uo: y, oi: a, oo: x, sign: 1 }
+                Xing {
+                    ui: b,
+                    uo: y,
+                    oi: a,
+                    oo: x,
+                    sign: 1,
+                }
             } else {
-                Xing { ui: a, uo: x, oi: b, oo: y, sign: -1 }
+                Xing {
+                    ui: a,
+                    uo: x,
+                    oi: b,
+                    oo: y,
+                    sign: -1,
+                }
             });
             cur[p] = y;
             cur[p + 1] = x;
@@ -324,11 +349,7 @@ mod tests {
         let d = Diagram::from_pd(&[[1, 5, 2, 4], [3, 1, 4, 6], [5, 3, 6, 2]]).unwrap();
         assert!(d.crossings.iter().all(|x| x.sign == 1));
         assert_eq!(d.writhe(), 3);
-        let again: Vec<[i64; 4]> = d
-            .pd_code()
-            .iter()
-            .map(|x| x.map(|v| v as i64))
-            .collect();
+        let again: Vec<[i64; 4]> = d.pd_code().iter().map(|x| x.map(|v| v as i64)).collect();
         assert_eq!(Diagram::from_pd(&again).unwrap().writhe(), 3);
         assert_eq!(d.mirror().writhe(), -3);
     }

@@ -16,7 +16,10 @@ pub struct Laurent {
 impl Laurent {
     /// The zero polynomial.
     pub fn zero() -> Self {
-        Laurent { min: 0, c: Vec::new() }
+        Laurent {
+            min: 0,
+            c: Vec::new(),
+        }
     }
 
     /// The constant `k`.

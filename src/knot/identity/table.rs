@@ -139,8 +139,16 @@ pub fn lookup(alex: &Laurent, jones: &Laurent) -> Option<String> {
                     if (ka.amphichiral && ma) || (kb.amphichiral && mb) {
                         continue;
                     }
-                    let ja = if ma { ka.jones.invert_variable() } else { ka.jones.clone() };
-                    let jb = if mb { kb.jones.invert_variable() } else { kb.jones.clone() };
+                    let ja = if ma {
+                        ka.jones.invert_variable()
+                    } else {
+                        ka.jones.clone()
+                    };
+                    let jb = if mb {
+                        kb.jones.invert_variable()
+                    } else {
+                        kb.jones.clone()
+                    };
                     if &ja * &jb == *jones {
                         // Unstarred summand first when both are the same knot.
                         let (na, nb) = if ka.name == kb.name && ma && !mb {
@@ -162,15 +170,23 @@ mod tests {
     use super::*;
 
     #[test]
-    fn print_table() {
-        for k in table() {
-            eprintln!(
-                "{:5} A = {:40} V = {}",
-                k.name,
-                k.alexander.display("t"),
-                k.jones.display("t")
-            );
-        }
-        assert_eq!(table().len(), 35);
+    fn published_polynomials() {
+        let get = |n: &str| table().iter().find(|k| k.name == n).cloned().unwrap();
+        // Knot Atlas: 3_1 V = −q⁻⁴ + q⁻³ + q⁻¹; 7_1 V = −q⁻¹⁰ + q⁻⁹ − q⁻⁸ + q⁻⁷ − q⁻⁶ + q⁻⁵ + q⁻³.
+        assert_eq!(get("3_1").jones, Laurent::new(-4, vec![-1, 1, 0, 1]));
+        assert_eq!(
+            get("7_1").jones,
+            Laurent::new(-10, vec![-1, 1, -1, 1, -1, 1, 0, 1])
+        );
+        // 6_3: Δ = t² − 3t + 5 − 3t⁻¹ + t⁻², det 13; 8_18: det 45.
+        assert_eq!(
+            get("6_3").alexander,
+            Laurent::new(-2, vec![1, -3, 5, -3, 1])
+        );
+        assert_eq!(get("8_18").alexander.eval(-1).map(i128::abs), Some(45));
+        assert_eq!(
+            get("8_20").alexander,
+            Laurent::new(-2, vec![1, -2, 3, -2, 1])
+        );
     }
 }
