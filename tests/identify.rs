@@ -418,9 +418,11 @@ fn transform(pts: &[P3], scale: f64, angle: f64) -> Vec<P3> {
         .collect()
 }
 
+type RopeBuilder = Box<dyn Fn(usize) -> Vec<P3>>;
+
 #[test]
 fn scaling_rotating_and_resampling_keep_the_name() {
-    let cases: [(&str, Box<dyn Fn(usize) -> Vec<P3>>); 3] = [
+    let cases: [(&str, RopeBuilder); 3] = [
         ("over", Box::new(|n| ropes::overhand(n, false))),
         ("f8", Box::new(ropes::figure_eight_rope)),
         ("stevedore", Box::new(|n| ropes::stevedore(n / 10))),

@@ -95,28 +95,26 @@ pub fn kauffman_bracket(d: &Diagram) -> Option<Laurent> {
                 for (s, t) in pairs {
                     uf.union(b + s, b + t);
                 }
-                // Group ends by component; components with no end are closed loops.
-                let mut first_end: HashMap<usize, usize> = HashMap::new();
+                // Pair up the two ends of each component; components with no end are loops.
+                let mut first_end = vec![usize::MAX; b + 4];
                 let mut new_key = vec![0u16; new_boundary.len()];
                 let mut has_end = vec![false; b + 4];
-                for item in 0..b + 4 {
-                    if let Some(k) = end_of[item] {
+                for (item, end) in end_of.iter().enumerate() {
+                    if let Some(k) = *end {
                         let r = uf.find(item);
                         has_end[r] = true;
-                        if let Some(other) = first_end.remove(&r) {
+                        let other = std::mem::replace(&mut first_end[r], usize::MAX);
+                        if other == usize::MAX {
+                            first_end[r] = k;
+                        } else {
                             new_key[k] = other as u16;
                             new_key[other] = k as u16;
-                        } else {
-                            first_end.insert(r, k);
                         }
                     }
                 }
-                let mut loops = 0usize;
-                for item in 0..b + 4 {
-                    if uf.find(item) == item && !has_end[item] {
-                        loops += 1;
-                    }
-                }
+                let loops = (0..b + 4)
+                    .filter(|&item| uf.find(item) == item && !has_end[item])
+                    .count();
                 while dpow.len() <= loops {
                     let last = &dpow[dpow.len() - 1] * &delta;
                     dpow.push(last);
