@@ -488,3 +488,103 @@ fn pd_codes_that_are_not_knots_are_errors() {
     assert!(Diagram::from_pd(&[[1, 2, 3, 4], [1, 2, 3, 5]]).is_err());
     assert!(Diagram::from_braid(3, &[1, 2, 1, 2, 1, 2]).is_err());
 }
+
+// ---------------------------------------------------------------- shipped rope files
+
+const SHIPPED: &[(&str, &str, &str)] = &[
+    ("straight", "unknot", "unknot"),
+    ("overhand_left", "3_1", "3_1"),
+    ("overhand_right", "3_1*", "3_1*"),
+    ("figure_eight", "4_1", "4_1"),
+    ("figure_nine", "5_2", "5_2"),
+    ("stevedore", "6_1", "6_1"),
+    ("slip_knot", "unknot", "unknot"),
+];
+
+fn shipped_rope(name: &str) -> Vec<P3> {
+    match name {
+        "straight" => (0..40)
+            .map(|i| P3::new(-0.4 + i as f64 * 0.02, 0.0, 0.005))
+            .collect(),
+        // The trefoil curve of `ropes::trefoil` has left-handed (negative) crossings.
+        "overhand_left" => ropes::overhand(400, false),
+        "overhand_right" => ropes::overhand(400, true),
+        "figure_eight" => ropes::figure_eight_rope(500),
+        "figure_nine" => ropes::braid_rope(3, &[-1, -1, -1, -2, 1, -2], 30, 0.3),
+        "stevedore" => ropes::stevedore(30),
+        _ => ropes::slip_knot(600),
+    }
+}
+
+fn shipped_path(name: &str) -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("assets/knots/ropes")
+        .join(format!("{name}.json"))
+}
+
+/// Regenerates `assets/knots/ropes/*.json`:
+/// `cargo test --test identify -- --ignored write_shipped_ropes`.
+#[test]
+#[ignore]
+fn write_shipped_ropes() {
+    let dir = shipped_path("x").parent().unwrap().to_path_buf();
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, _, _) in SHIPPED {
+        let r = |v: f64| (v * 1e5).round() / 1e5;
+        let pts: Vec<[f64; 3]> = shipped_rope(name)
+            .iter()
+            .map(|p| [r(p.x), r(p.y), r(p.z)])
+            .collect();
+        let doc = serde_json::json!({"centerline": pts, "diameter": 0.006});
+        std::fs::write(shipped_path(name), serde_json::to_string(&doc).unwrap() + "\n").unwrap();
+    }
+}
+
+#[test]
+fn shipped_ropes_are_named_by_the_cli() {
+    for (name, over, under) in SHIPPED {
+        let path = shipped_path(name);
+        let rope = knotwork::knot::load_rope_file(&path).unwrap();
+        assert_eq!(&name_of_rope(&rope.centerline, Closure::Over), over, "{name}");
+        assert_eq!(&name_of_rope(&rope.centerline, Closure::Under), under, "{name}");
+    }
+    // The command line, JSON shape.
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_knotwork"))
+        .args(["identify", "--json"])
+        .arg(shipped_path("figure_eight"))
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["name"], "4_1");
+    assert_eq!(v["crossings_reduced"], 4);
+    assert_eq!(v["determinant"], 5);
+    assert_eq!(v["alexander"], serde_json::json!([-1, 3, -1]));
+    assert_eq!(
+        v["jones"],
+        serde_json::json!({"min_degree": -2, "coefficients": [1, -1, 1, -1, 1]})
+    );
+    assert_eq!(v["closure"], "over");
+    let keys: Vec<&String> = v.as_object().unwrap().keys().collect();
+    assert_eq!(keys.len(), 7, "{keys:?}");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_knotwork"))
+        .args(["identify", "--closure", "both", "--json"])
+        .arg(shipped_path("overhand_right"))
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["over"]["name"], "3_1*");
+    assert_eq!(v["under"]["closure"], "under");
+    assert_eq!(v["closures_differ"], false);
+    // A bad rope file is a clear error with exit code 1 or 2, not a panic.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, "[[0,0,0]]").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_knotwork"))
+        .arg("identify")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("at least 2"));
+}
