@@ -536,7 +536,11 @@ fn write_shipped_ropes() {
             .map(|p| [r(p.x), r(p.y), r(p.z)])
             .collect();
         let doc = serde_json::json!({"centerline": pts, "diameter": 0.006});
-        std::fs::write(shipped_path(name), serde_json::to_string(&doc).unwrap() + "\n").unwrap();
+        std::fs::write(
+            shipped_path(name),
+            serde_json::to_string(&doc).unwrap() + "\n",
+        )
+        .unwrap();
     }
 }
 
@@ -545,8 +549,16 @@ fn shipped_ropes_are_named_by_the_cli() {
     for (name, over, under) in SHIPPED {
         let path = shipped_path(name);
         let rope = knotwork::knot::load_rope_file(&path).unwrap();
-        assert_eq!(&name_of_rope(&rope.centerline, Closure::Over), over, "{name}");
-        assert_eq!(&name_of_rope(&rope.centerline, Closure::Under), under, "{name}");
+        assert_eq!(
+            &name_of_rope(&rope.centerline, Closure::Over),
+            over,
+            "{name}"
+        );
+        assert_eq!(
+            &name_of_rope(&rope.centerline, Closure::Under),
+            under,
+            "{name}"
+        );
     }
     // The command line, JSON shape.
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_knotwork"))
@@ -554,7 +566,11 @@ fn shipped_ropes_are_named_by_the_cli() {
         .arg(shipped_path("figure_eight"))
         .output()
         .unwrap();
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["name"], "4_1");
     assert_eq!(v["crossings_reduced"], 4);
