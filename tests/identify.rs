@@ -499,6 +499,7 @@ const SHIPPED: &[(&str, &str, &str)] = &[
     ("figure_nine", "5_2", "5_2"),
     ("stevedore", "6_1", "6_1"),
     ("slip_knot", "unknot", "unknot"),
+    ("bowline", "6_3", "8_20*"),
 ];
 
 fn shipped_rope(name: &str) -> Vec<P3> {
@@ -512,6 +513,7 @@ fn shipped_rope(name: &str) -> Vec<P3> {
         "figure_eight" => ropes::figure_eight_rope(500),
         "figure_nine" => ropes::braid_rope(3, &[-1, -1, -1, -2, 1, -2], 30, 0.3),
         "stevedore" => ropes::stevedore(30),
+        "bowline" => ropes::bowline(400.0),
         _ => ropes::slip_knot(600),
     }
 }
@@ -603,4 +605,22 @@ fn shipped_ropes_are_named_by_the_cli() {
         .unwrap();
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("at least 2"));
+}
+
+#[test]
+fn bowline_closes_over_and_under_to_different_knots() {
+    let rope = ropes::bowline(400.0);
+    let g = KnotGraph::from_centerline(&rope).unwrap();
+    assert_eq!(g.crossings.len(), 7, "{}", g.gauss_code());
+    let both = identify_both(&g);
+    // design.md: a bowline closes over to 6_3 and under to 8_20 (here its mirror 8_20*).
+    assert_eq!(both.over.name, "6_3", "{}", both.over);
+    assert_eq!(both.under.name, "8_20*", "{}", both.under);
+    assert_eq!(both.over.determinant, Some(13));
+    assert_eq!(both.under.determinant, Some(9));
+    assert!(both.differ());
+    // The same knot drawn finer, scaled and turned.
+    let t = transform(&ropes::bowline(1500.0), 3.0, 0.8);
+    assert_eq!(name_of_rope(&t, Closure::Over), "6_3");
+    assert_eq!(name_of_rope(&t, Closure::Under), "8_20*");
 }

@@ -205,3 +205,104 @@ pub fn slip_knot(n: usize) -> Vec<P3> {
     pts.extend(ret);
     pts
 }
+
+/// A bowline (ABOK #1010), laid out flat and seen from above: the standing part comes down
+/// the y axis and forms the small loop (its continuation on top), the eye hangs below, the tail
+/// comes up through the loop, goes behind the standing part and back in front of it, and down
+/// through the loop again, ending inside the eye beside its own upward part.
+///
+/// The path is drawn in the plane first; over/under is stated per crossing (by where it is),
+/// and the heights are then made from that: each over passage bumps up, each under passage
+/// dips, so the file carries ordinary 3-D points.
+pub fn bowline(per_metre: f64) -> Vec<P3> {
+    let way: &[(f64, f64)] = &[
+        // Standing part, down the y axis.
+        (0.0, 0.50),
+        (0.0, 0.30),
+        (0.0, 0.10),
+        // The small loop, counterclockwise seen from above, crossing over the standing part.
+        (-0.015, 0.088),
+        (-0.035, 0.09),
+        (-0.055, 0.105),
+        (-0.06, 0.125),
+        (-0.05, 0.148),
+        (-0.03, 0.158),
+        (-0.01, 0.152),
+        (0.01, 0.137),
+        (0.035, 0.12),
+        // The eye.
+        (0.06, 0.08),
+        (0.075, -0.05),
+        (0.06, -0.17),
+        (0.0, -0.25),
+        (-0.06, -0.17),
+        (-0.075, -0.05),
+        (-0.05, 0.01),
+        (-0.03, 0.04),
+        (-0.025, 0.06),
+        // Up through the loop, behind the standing part, back in front of it.
+        (-0.025, 0.12),
+        (-0.025, 0.22),
+        (-0.015, 0.245),
+        (0.01, 0.25),
+        (0.03, 0.235),
+        (0.025, 0.21),
+        (0.005, 0.203),
+        (-0.012, 0.19),
+        // Down through the loop, ending in the eye.
+        (-0.012, 0.12),
+        (-0.012, 0.04),
+    ];
+    let mut flat: Vec<P3> = Vec::new();
+    for w in way.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let len = (b.0 - a.0).hypot(b.1 - a.1);
+        let k = ((len * per_metre).ceil() as usize).max(1);
+        for i in 0..k {
+            let f = i as f64 / k as f64;
+            flat.push(P3::new(a.0 + (b.0 - a.0) * f, a.1 + (b.1 - a.1) * f, 0.0));
+        }
+    }
+    let last = way[way.len() - 1];
+    flat.push(P3::new(last.0, last.1, 0.0));
+    // Crossings by place: whether the passage nearer the standing end is the over one.
+    let table: [((f64, f64), bool); 7] = [
+        ((0.0, 0.248), true),      // tail behind the standing part
+        ((0.0, 0.199), false),     // tail in front of the standing part
+        ((0.0, 0.1445), false),    // the loop's continuation over the standing part
+        ((-0.012, 0.0904), true),  // tail going down, under the loop's lower side
+        ((-0.025, 0.089), true),   // tail coming up, under the loop's lower side
+        ((-0.025, 0.1565), false), // tail coming up, over the loop's upper side
+        ((-0.012, 0.1526), false), // tail going down, over the loop's upper side
+    ];
+    let rule = |r: &knotwork::knot::RawCrossing| {
+        let best = table
+            .iter()
+            .min_by(|a, b| {
+                let da = (a.0.0 - r.at.x).hypot(a.0.1 - r.at.y);
+                let db = (b.0.0 - r.at.x).hypot(b.0.1 - r.at.y);
+                da.total_cmp(&db)
+            })
+            .map(|t| t.1)
+            .unwrap_or(true);
+        Ok(best)
+    };
+    let g = knotwork::knot::KnotGraph::from_centerline_with(&flat, &rule).expect("bowline path");
+    let cum = g.centerline.cumulative().to_vec();
+    let pts = g.centerline.points().to_vec();
+    let half = 0.004;
+    pts.iter()
+        .zip(cum)
+        .map(|(p, s)| {
+            let mut z = 0.006;
+            for q in &g.passages {
+                let u = (s - q.arc_length) / half;
+                if u.abs() < 1.0 {
+                    let bump = 0.004 * 0.5 * (1.0 + (PI * u).cos());
+                    z += if q.over { bump } else { -bump };
+                }
+            }
+            P3::new(p.x, p.y, z)
+        })
+        .collect()
+}
