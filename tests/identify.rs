@@ -10,6 +10,7 @@ use knotwork::knot::identity::{
     jones, table,
 };
 use proptest::prelude::*;
+use std::f64::consts::TAU;
 
 fn name_of_pd(code: &[[i64; 4]]) -> String {
     let d = Diagram::from_pd(code).expect("valid PD code");
@@ -623,4 +624,52 @@ fn bowline_closes_over_and_under_to_different_knots() {
     let t = transform(&ropes::bowline(1500.0), 3.0, 0.8);
     assert_eq!(name_of_rope(&t, Closure::Over), "6_3");
     assert_eq!(name_of_rope(&t, Closure::Under), "8_20*");
+}
+
+#[test]
+fn a_messy_rope_with_hundreds_of_crossings_gets_an_answer_quickly() {
+    // A dense Lissajous scribble, 100 000 points: hundreds of crossings.
+    let n = 100_000;
+    let pts: Vec<P3> = (0..n)
+        .map(|i| {
+            let t = i as f64 / n as f64 * TAU;
+            P3::new(
+                0.3 * (7.0 * t).sin() + 0.05 * (31.0 * t).cos(),
+                0.3 * (11.0 * t).cos() + 0.05 * (29.0 * t).sin(),
+                0.05 + 0.02 * (13.0 * t).sin() + 0.01 * (37.0 * t).cos(),
+            )
+        })
+        .collect();
+    let g = KnotGraph::from_centerline(&pts).unwrap();
+    assert!(g.crossings.len() > 100, "{}", g.crossings.len());
+    let t0 = std::time::Instant::now();
+    let id = identify(&g, Closure::Over);
+    let secs = t0.elapsed().as_secs_f64();
+    eprintln!(
+        "{} crossings: {} raw, {} reduced, {} in {secs:.2} s",
+        g.crossings.len(),
+        id.crossings_raw,
+        id.crossings_reduced,
+        id.name
+    );
+    assert!(secs < 30.0, "{secs} s");
+    assert!(id.crossings_reduced <= id.crossings_raw);
+    // Nearly retracing itself: ~19 000 crossings, nearly all of them Reidemeister II pairs.
+    let n = 20_000;
+    let pts: Vec<P3> = (0..n)
+        .map(|i| {
+            let t = i as f64 / n as f64 * TAU * 0.97;
+            P3::new(
+                (9.0 * t).sin(),
+                (10.0 * t).cos(),
+                0.05 + 0.02 * (6.1 * t).sin(),
+            )
+        })
+        .collect();
+    let g = KnotGraph::from_centerline(&pts).unwrap();
+    assert!(g.crossings.len() > 10_000, "{}", g.crossings.len());
+    let t0 = std::time::Instant::now();
+    let id = identify(&g, Closure::Over);
+    assert!(t0.elapsed().as_secs_f64() < 10.0, "{:?}", t0.elapsed());
+    assert!(id.crossings_reduced < 500, "{}", id.crossings_reduced);
 }

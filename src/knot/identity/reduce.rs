@@ -5,52 +5,140 @@
 //! crossings) toward its crossing number, which keeps the invariants cheap. The moves never
 //! change the knot, so they are safe to apply greedily until none applies.
 
-use super::pd::Diagram;
+use super::pd::{Diagram, Xing};
 
 /// Applies R1 and R2 moves until neither applies. Returns the simplified diagram.
+///
+/// A worklist of crossings to re-examine, with edge labels merged in a union-find rather than
+/// rewritten, so a raw diagram of thousands of crossings simplifies in O(n log n) moves' work.
 pub fn simplify(d: &Diagram) -> Diagram {
-    let mut d = d.clone();
-    loop {
-        if remove_kink(&mut d) {
-            continue;
-        }
-        if remove_bigon(&mut d) {
-            continue;
-        }
-        return d;
-    }
+    let mut s = Simplifier::new(d);
+    s.run();
+    s.finish()
 }
 
-/// One R1 move: a crossing two of whose adjacent PD slots carry the same edge (a loop that
-/// leaves and re-enters the crossing with nothing on it).
-fn remove_kink(d: &mut Diagram) -> bool {
-    for k in 0..d.crossings.len() {
-        let p = d.crossings[k].pd();
-        for s in 0..4 {
-            if p[s] == p[(s + 1) % 4] {
-                let (x, y) = (p[(s + 2) % 4], p[(s + 3) % 4]);
-                d.crossings.swap_remove(k);
-                if x != y {
-                    d.relabel(y, x);
-                }
-                return true;
+struct Simplifier {
+    xs: Vec<Xing>,
+    alive: Vec<bool>,
+    parent: Vec<u32>,
+    /// For each root label: the crossings touching it (possibly dead ones).
+    at: Vec<Vec<usize>>,
+    queue: Vec<usize>,
+    queued: Vec<bool>,
+}
+
+impl Simplifier {
+    fn new(d: &Diagram) -> Self {
+        let max = d
+            .crossings
+            .iter()
+            .flat_map(|x| [x.ui, x.uo, x.oi, x.oo])
+            .max()
+            .map_or(0, |m| m as usize + 1);
+        let mut at = vec![Vec::new(); max];
+        for (i, x) in d.crossings.iter().enumerate() {
+            for l in [x.ui, x.uo, x.oi, x.oo] {
+                at[l as usize].push(i);
+            }
+        }
+        let n = d.crossings.len();
+        Simplifier {
+            xs: d.crossings.clone(),
+            alive: vec![true; n],
+            parent: (0..max as u32).collect(),
+            at,
+            queue: (0..n).rev().collect(),
+            queued: vec![true; n],
+        }
+    }
+
+    fn find(&mut self, mut l: u32) -> u32 {
+        while self.parent[l as usize] != l {
+            let g = self.parent[self.parent[l as usize] as usize];
+            self.parent[l as usize] = g;
+            l = g;
+        }
+        l
+    }
+
+    /// Merges two labels' edges into one; re-examines every crossing on it.
+    fn union(&mut self, a: u32, b: u32) {
+        let (mut ra, mut rb) = (self.find(a), self.find(b));
+        if ra == rb {
+            return;
+        }
+        if self.at[ra as usize].len() < self.at[rb as usize].len() {
+            std::mem::swap(&mut ra, &mut rb);
+        }
+        self.parent[rb as usize] = ra;
+        let moved = std::mem::take(&mut self.at[rb as usize]);
+        self.at[ra as usize].extend(moved);
+        self.touch(ra);
+    }
+
+    fn touch(&mut self, root: u32) {
+        let list: Vec<usize> = self.at[root as usize].clone();
+        for c in list {
+            if self.alive[c] && !self.queued[c] {
+                self.queued[c] = true;
+                self.queue.push(c);
             }
         }
     }
-    false
-}
 
-/// One R2 move: crossings P and Q joined by edges `e` (an over edge at both) and `f` (an under
-/// edge at both) that bound a bigon face. The face test: walking a face boundary turns to the
-/// next slot counterclockwise at every corner, so `e → f` at P and `f → e` at Q (or the reverse).
-fn remove_bigon(d: &mut Diagram) -> bool {
-    let n = d.crossings.len();
-    for pi in 0..n {
-        let p = d.crossings[pi].pd();
-        for qi in pi + 1..n {
-            let q = d.crossings[qi].pd();
-            for sp in [1usize, 3] {
-                let e = p[sp];
+    fn pd(&mut self, c: usize) -> [u32; 4] {
+        let p = self.xs[c].pd();
+        [
+            self.find(p[0]),
+            self.find(p[1]),
+            self.find(p[2]),
+            self.find(p[3]),
+        ]
+    }
+
+    fn run(&mut self) {
+        while let Some(c) = self.queue.pop() {
+            self.queued[c] = false;
+            if !self.alive[c] {
+                continue;
+            }
+            if !self.kink(c) {
+                self.bigon(c);
+            }
+        }
+    }
+
+    /// R1: two adjacent PD slots carry the same edge (a loop with nothing on it).
+    fn kink(&mut self, c: usize) -> bool {
+        let p = self.pd(c);
+        for s in 0..4 {
+            if p[s] == p[(s + 1) % 4] {
+                let (x, y) = (p[(s + 2) % 4], p[(s + 3) % 4]);
+                self.alive[c] = false;
+                self.union(x, y);
+                let r = self.find(x);
+                self.touch(r);
+                return true;
+            }
+        }
+        false
+    }
+
+    /// R2: crossings P and Q joined by `e` (an over edge at both) and `f` (an under edge at
+    /// both) bounding a bigon face. Walking a face boundary turns to the next slot
+    /// counterclockwise at every corner, so the face test is `e → f` at P and `f → e` at Q
+    /// (or the reverse).
+    fn bigon(&mut self, pi: usize) -> bool {
+        let p = self.pd(pi);
+        for sp in [1usize, 3] {
+            let e = p[sp];
+            let others: Vec<usize> = self.at[e as usize]
+                .iter()
+                .copied()
+                .filter(|&q| q != pi && self.alive[q])
+                .collect();
+            for qi in others {
+                let q = self.pd(qi);
                 let Some(sq) = [1usize, 3].into_iter().find(|&t| q[t] == e) else {
                     continue;
                 };
@@ -68,27 +156,37 @@ fn remove_bigon(d: &mut Diagram) -> bool {
                         continue;
                     }
                     let (e1, e2) = (p[(sp + 2) % 4], q[(sq + 2) % 4]);
-                    let (mut f1, mut f2) = (p[(tp + 2) % 4], q[(tq + 2) % 4]);
-                    d.crossings.swap_remove(qi);
-                    d.crossings.swap_remove(pi);
-                    if e1 != e2 {
-                        d.relabel(e2, e1);
-                        if f1 == e2 {
-                            f1 = e1;
-                        }
-                        if f2 == e2 {
-                            f2 = e1;
-                        }
-                    }
-                    if f1 != f2 {
-                        d.relabel(f2, f1);
-                    }
+                    let (f1, f2) = (p[(tp + 2) % 4], q[(tq + 2) % 4]);
+                    self.alive[pi] = false;
+                    self.alive[qi] = false;
+                    self.union(e1, e2);
+                    self.union(f1, f2);
+                    let (r1, r2) = (self.find(e1), self.find(f1));
+                    self.touch(r1);
+                    self.touch(r2);
                     return true;
                 }
             }
         }
+        false
     }
-    false
+
+    fn finish(mut self) -> Diagram {
+        let mut crossings = Vec::new();
+        for c in 0..self.xs.len() {
+            if self.alive[c] {
+                let x = self.xs[c];
+                crossings.push(Xing {
+                    ui: self.find(x.ui),
+                    uo: self.find(x.uo),
+                    oi: self.find(x.oi),
+                    oo: self.find(x.oo),
+                    sign: x.sign,
+                });
+            }
+        }
+        Diagram { crossings }
+    }
 }
 
 #[cfg(test)]
