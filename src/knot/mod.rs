@@ -6,4 +6,5 @@ pub mod identity;
 mod rope_file;
 
 pub use graph::{Crossing, GraphError, KnotGraph, OverRule, Passage, RawCrossing, Segment, Vertex};
+pub use identity::{BothClosures, Closure, Identification, identify, identify_both};
 pub use rope_file::{RopeFile, RopeFileError, load_rope_file, parse_rope_json};

@@ -234,6 +234,9 @@ impl Diagram {
     /// crossing of strands `i` and `i + 1` (with strands running up the page, the strand coming
     /// from the left passes over), `-i` its inverse.
     pub fn from_braid(strands: usize, word: &[i32]) -> Result<Diagram, PdError> {
+        if strands == 0 {
+            return Err(PdError::NotAKnot);
+        }
         let mut cur: Vec<u32> = (0..strands as u32).collect();
         let mut perm: Vec<usize> = (0..strands).collect();
         let mut next = strands as u32;
@@ -367,6 +370,8 @@ mod tests {
         );
         assert_eq!(Diagram::from_braid(2, &[1, 1]), Err(PdError::NotAKnot));
         assert!(Diagram::from_braid(2, &[2]).is_err());
+        assert!(Diagram::from_braid(0, &[]).is_err());
+        assert!(Diagram::from_braid(1, &[]).unwrap().is_empty());
     }
 
     #[test]
