@@ -673,3 +673,34 @@ fn a_messy_rope_with_hundreds_of_crossings_gets_an_answer_quickly() {
     assert!(t0.elapsed().as_secs_f64() < 10.0, "{:?}", t0.elapsed());
     assert!(id.crossings_reduced < 500, "{}", id.crossings_reduced);
 }
+
+#[test]
+fn ends_laid_across_the_knot_on_the_closing_side_keep_the_knot() {
+    // The overhand's tails are lifted and laid across the top of the knot to the far side, so
+    // the closing chord crosses the knot's strands. Closing over keeps the trefoil; likewise
+    // tails laid underneath with the under closure.
+    for (dz, closure) in [(0.2, Closure::Over), (-0.2, Closure::Under)] {
+        let knot = ropes::overhand(600, false);
+        let expect = name_of_rope(&knot, Closure::Over);
+        let (s, e) = (knot[0], knot[knot.len() - 1]);
+        let across = |p: P3, to: (f64, f64)| -> Vec<P3> {
+            (0..=40)
+                .map(|k| {
+                    let f = k as f64 / 40.0;
+                    P3::new(p.x + (to.0 - p.x) * f, p.y + (to.1 - p.y) * f, p.z + dz)
+                })
+                .collect()
+        };
+        let mut rope: Vec<P3> = across(s, (-0.2, 0.1)).into_iter().rev().collect();
+        rope.extend(&knot);
+        rope.extend(across(e, (0.15, -0.2)));
+        let g = KnotGraph::from_centerline(&rope).unwrap();
+        assert!(g.crossings.len() > 3, "{}", g.gauss_code());
+        let id = identify(&g, closure);
+        assert!(
+            id.crossings_raw > g.crossings.len(),
+            "the chord crosses the knot"
+        );
+        assert_eq!(id.name, expect, "{id}");
+    }
+}
