@@ -102,9 +102,10 @@ impl std::fmt::Display for Identification {
             None => writeln!(f, "jones: not computed (diagram too large)")?,
         }
         match self.determinant {
-            Some(d) => write!(f, "determinant: {d}"),
-            None => write!(f, "determinant: not computed"),
+            Some(d) => writeln!(f, "determinant: {d}")?,
+            None => writeln!(f, "determinant: not computed")?,
         }
+        write!(f, "simplified diagram: {}", self.diagram)
     }
 }
 
