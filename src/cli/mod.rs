@@ -13,6 +13,7 @@ mod trials;
 mod sim_bench;
 mod sim_controller;
 mod trace;
+mod identify;
 
 use clap::{Parser, Subcommand};
 
@@ -48,6 +49,8 @@ pub enum Command {
     Render(render::RenderArgs),
     /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
     SimBench(sim_bench::SimBenchArgs),
+    /// Name the knot in a rope file: close it, simplify, compute Alexander/Jones, look it up.
+    Identify(identify::IdentifyArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -87,6 +90,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Trials(a)) => trials::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::SimBench(a)) => sim_bench::run(a),
+        Some(Command::Identify(a)) => identify::run(a),
         None => {
             use clap::CommandFactory;
             Cli::command()
