@@ -473,10 +473,7 @@ impl ArmWorkcell {
             .collect())
     }
 
-    fn dry_run_plans(
-        &self,
-        program: &Program,
-    ) -> Result<Vec<PlannedStep>, (usize, CellError)> {
+    fn dry_run_plans(&self, program: &Program) -> Result<Vec<PlannedStep>, (usize, CellError)> {
         let frame = self.frame.as_ref().ok_or((
             0,
             CellError("no image of the rope yet: run `create` first".into()),

@@ -19,17 +19,36 @@ pub struct RunOutcome {
 /// One step's report, for progress output and session records.
 pub enum Step<'a> {
     /// An image the runner added (`before` = the initial one).
-    AddedImage { before: bool, result: &'a Result<Executed, CellError> },
+    AddedImage {
+        before: bool,
+        result: &'a Result<Executed, CellError>,
+    },
     /// A program command.
-    Command { index: usize, line: usize, command: &'a Command, result: &'a Result<Executed, CellError> },
+    Command {
+        index: usize,
+        line: usize,
+        command: &'a Command,
+        result: &'a Result<Executed, CellError>,
+    },
 }
 
 /// Runs `program` on `cell`, calling `report` after every step.
-pub fn run_program(cell: &mut ArmWorkcell, program: &Program, mut report: impl FnMut(Step<'_>)) -> RunOutcome {
-    let mut out = RunOutcome { completed: 0, failure: None, final_gauss_code: None };
+pub fn run_program(
+    cell: &mut ArmWorkcell,
+    program: &Program,
+    mut report: impl FnMut(Step<'_>),
+) -> RunOutcome {
+    let mut out = RunOutcome {
+        completed: 0,
+        failure: None,
+        final_gauss_code: None,
+    };
     if program.commands().next() != Some(&Command::Create) {
         let r = cell.execute(&Command::Create);
-        report(Step::AddedImage { before: true, result: &r });
+        report(Step::AddedImage {
+            before: true,
+            result: &r,
+        });
         if let Err(e) = r {
             out.failure = Some((0, 0, CellError(format!("initial image: {e}"))));
             return out;
@@ -38,7 +57,12 @@ pub fn run_program(cell: &mut ArmWorkcell, program: &Program, mut report: impl F
     for (i, st) in program.statements.iter().enumerate() {
         let next = program.statements.get(i + 1).map(|s| &s.command);
         let r = cell.execute_with(&st.command, next);
-        report(Step::Command { index: i, line: st.line, command: &st.command, result: &r });
+        report(Step::Command {
+            index: i,
+            line: st.line,
+            command: &st.command,
+            result: &r,
+        });
         match r {
             Ok(_) => out.completed += 1,
             Err(e) => {
@@ -49,9 +73,16 @@ pub fn run_program(cell: &mut ArmWorkcell, program: &Program, mut report: impl F
     }
     if out.failure.is_none() && program.commands().last() != Some(&Command::Create) {
         let r = cell.execute(&Command::Create);
-        report(Step::AddedImage { before: false, result: &r });
+        report(Step::AddedImage {
+            before: false,
+            result: &r,
+        });
         if let Err(e) = r {
-            out.failure = Some((program.statements.len(), 0, CellError(format!("final image: {e}"))));
+            out.failure = Some((
+                program.statements.len(),
+                0,
+                CellError(format!("final image: {e}")),
+            ));
         }
     }
     if out.failure.is_none() {

@@ -6,14 +6,14 @@ mod bind;
 mod check;
 mod compile;
 mod graph;
+mod identify;
 mod puma;
 mod render;
 mod run;
-mod trials;
 mod sim_bench;
 mod sim_controller;
 mod trace;
-mod identify;
+mod trials;
 
 use clap::{Parser, Subcommand};
 

@@ -142,6 +142,10 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
     }
     let observed = result?;
     if let Some(observed) = observed {
+        if let Some(f) = cell.frame() {
+            let id = crate::knot::identify(&f.graph, crate::knot::Closure::Over);
+            println!("knot (closed over): {}", id.name);
+        }
         println!(
             "final gauss code: {}",
             if observed.is_empty() {
@@ -162,7 +166,11 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
 }
 
 /// Runs every command with progress on stdout; returns the final Gauss code.
-fn run_all(cell: &mut ArmWorkcell, program: &Program, mut session: Option<&mut Session>) -> Result<Option<String>, CliError> {
+fn run_all(
+    cell: &mut ArmWorkcell,
+    program: &Program,
+    mut session: Option<&mut Session>,
+) -> Result<Option<String>, CliError> {
     let total = program.statements.len();
     let mut started = now();
     let outcome = run_program(cell, program, |step| {
@@ -172,14 +180,33 @@ fn run_all(cell: &mut ArmWorkcell, program: &Program, mut session: Option<&mut S
                 if let Ok(ex) = result
                     && let Some(f) = &ex.frame
                 {
-                    println!("[{}/{total}] create ({which} image): {} segments, gauss code '{}'", if before { 0 } else { total }, f.graph.segment_count(), f.graph.gauss_code());
+                    println!(
+                        "[{}/{total}] create ({which} image): {} segments, gauss code '{}'",
+                        if before { 0 } else { total },
+                        f.graph.segment_count(),
+                        f.graph.gauss_code()
+                    );
                 }
-                (if before { 0 } else { total + 1 }, "create".to_string(), result)
+                (
+                    if before { 0 } else { total + 1 },
+                    "create".to_string(),
+                    result,
+                )
             }
-            Step::Command { index, line, command, result } => {
+            Step::Command {
+                index,
+                line,
+                command,
+                result,
+            } => {
                 if let Ok(ex) = result {
                     let note = match &ex.frame {
-                        Some(f) => format!(": {} segments, gauss code '{}' ({:.1} ms vision)", f.graph.segment_count(), f.graph.gauss_code(), f.vision_ms),
+                        Some(f) => format!(
+                            ": {} segments, gauss code '{}' ({:.1} ms vision)",
+                            f.graph.segment_count(),
+                            f.graph.gauss_code(),
+                            f.vision_ms
+                        ),
                         None => String::new(),
                     };
                     println!("[{}/{total}] line {line}: {command}{note}", index + 1);
@@ -189,20 +216,38 @@ fn run_all(cell: &mut ArmWorkcell, program: &Program, mut session: Option<&mut S
         };
         if let Some(s) = session.as_deref_mut() {
             let ex = result.as_ref().ok();
-            let frame = ex.and_then(|e| e.frame.as_ref()).and_then(|f| s.save_frame(index, &f.image).ok());
-            let gauss_code = ex.and_then(|e| e.frame.as_ref()).map(|f| f.graph.gauss_code());
+            let frame = ex
+                .and_then(|e| e.frame.as_ref())
+                .and_then(|f| s.save_frame(index, &f.image).ok());
+            let gauss_code = ex
+                .and_then(|e| e.frame.as_ref())
+                .map(|f| f.graph.gauss_code());
             let transcript = ex.map(|e| e.transcript.clone()).unwrap_or_default();
             let outcome = match result {
                 Ok(_) => "ok".to_string(),
                 Err(e) => format!("error: {e}"),
             };
-            let _ = s.record(CommandRecord { index, text, clicks: vec![], started, finished: now(), outcome, frame, gauss_code, transcript });
+            let _ = s.record(CommandRecord {
+                index,
+                text,
+                clicks: vec![],
+                started,
+                finished: now(),
+                outcome,
+                frame,
+                gauss_code,
+                transcript,
+            });
         }
         started = now();
     });
     if let Some((i, line, e)) = outcome.failure {
         return Err(match program.statements.get(i) {
-            Some(st) if line > 0 => CliError::rejected(format!("command {} (line {line}: {}): {e}", i + 1, st.command)),
+            Some(st) if line > 0 => CliError::rejected(format!(
+                "command {} (line {line}: {}): {e}",
+                i + 1,
+                st.command
+            )),
             _ => CliError::rejected(e.to_string()),
         });
     }

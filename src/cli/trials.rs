@@ -25,8 +25,11 @@ pub struct TrialsArgs {
     #[arg(long, value_delimiter = ',', default_value = "nylon-6mm,nylon-12mm")]
     pub ropes: Vec<String>,
     /// The signed Gauss code that counts as success (default: a `.seg` program's intended one).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "expect_knot")]
     pub expect_code: Option<String>,
+    /// Count a run as a success when the rope, closed over, is this knot (e.g. `4_1`, `3_1*`).
+    #[arg(long)]
+    pub expect_knot: Option<String>,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -42,9 +45,14 @@ struct Tally {
 
 pub fn run(a: TrialsArgs) -> Result<(), CliError> {
     let (program, intended) = super::run::load_any_program(&a.program)?;
-    let expect = a.expect_code.clone().or(intended).ok_or_else(|| {
-        CliError::rejected("a .knot program has no intended result: give --expect-code, e.g. --expect-code 'U1+ O1+'")
-    })?;
+    let expect = match &a.expect_knot {
+        Some(k) => format!("knot {k}"),
+        None => a.expect_code.clone().or(intended).ok_or_else(|| {
+            CliError::rejected(
+                "a .knot program has no intended result: give --expect-code 'U1+ O1+' or --expect-knot 3_1",
+            )
+        })?,
+    };
     for r in &a.ropes {
         crate::sim::RopeSpec::preset(r).map_err(|e| CliError::rejected(e.to_string()))?;
     }
@@ -54,22 +62,33 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
         for seed in a.first_seed..a.first_seed + a.seeds {
             let t = tallies.entry(rope.clone()).or_default();
             t.runs += 1;
-            let mut cell = ArmWorkcell::connect_simulated(&SimulatedOptions { seed, rope: rope.clone(), ..SimulatedOptions::default() })
-                .map_err(|e| CliError::io(e.to_string()))?;
+            let mut cell = ArmWorkcell::connect_simulated(&SimulatedOptions {
+                seed,
+                rope: rope.clone(),
+                ..SimulatedOptions::default()
+            })
+            .map_err(|e| CliError::io(e.to_string()))?;
             let outcome = run_program(&mut cell, &program, |_| {});
-            let truth = cell
+            let true_graph = cell
                 .world()
-                .and_then(|w| w.lock().ok().and_then(|w| w.knot_graph().ok()))
-                .map(|g| g.gauss_code());
-            let tied = truth.as_deref() == Some(expect.as_str());
+                .and_then(|w| w.lock().ok().and_then(|w| w.knot_graph().ok()));
+            let truth = true_graph.as_ref().map(|g| g.gauss_code());
+            let knot = true_graph
+                .as_ref()
+                .map(|g| crate::knot::identify(g, crate::knot::Closure::Over).name);
+            let tied = match &a.expect_knot {
+                Some(k) => knot.as_deref() == Some(k.as_str()),
+                None => truth.as_deref() == Some(expect.as_str()),
+            };
             let seen = outcome.final_gauss_code.clone();
             let agreed = seen.is_some() && seen == truth;
             t.tied += usize::from(tied);
             t.vision_agreed += usize::from(agreed);
             let why = match &outcome.failure {
                 Some((_, _, e)) => {
-                    let kind = e.0.split(':').next().unwrap_or("").trim().to_string();
-                    *t.failures.entry(kind).or_default() += 1;
+                    *t.failures
+                        .entry(failure_kind(&e.0).to_string())
+                        .or_default() += 1;
                     Some(e.0.clone())
                 }
                 None if !tied => {
@@ -80,14 +99,19 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
             };
             if !a.json {
                 println!(
-                    "{rope} seed {seed}: {} (rope {}, vision {}){}",
+                    "{rope} seed {seed}: {} (rope {} = {}, vision {}){}",
                     if tied { "tied" } else { "not tied" },
-                    truth.as_deref().map_or("?", |c| if c.is_empty() { "-" } else { c }),
-                    seen.as_deref().map_or("?", |c| if c.is_empty() { "-" } else { c }),
+                    knot.as_deref().unwrap_or("?"),
+                    truth
+                        .as_deref()
+                        .map_or("?", |c| if c.is_empty() { "-" } else { c }),
+                    seen.as_deref()
+                        .map_or("?", |c| if c.is_empty() { "-" } else { c }),
                     why.as_ref().map(|w| format!(": {w}")).unwrap_or_default()
                 );
             }
-            rows.push(serde_json::json!({"rope": rope, "seed": seed, "tied": tied, "true_gauss_code": truth, "seen_gauss_code": seen, "failure": why}));
+            let why_kind = why.as_deref().map(failure_kind);
+            rows.push(serde_json::json!({"rope": rope, "seed": seed, "tied": tied, "knot": knot, "true_gauss_code": truth, "seen_gauss_code": seen, "failure": why, "failure_kind": why_kind}));
         }
     }
     let summary: Vec<_> = tallies
@@ -102,7 +126,9 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
         })
         .collect();
     if a.json {
-        print_json(&serde_json::json!({"program": a.program.display().to_string(), "expect": expect, "trials": rows, "summary": summary}));
+        print_json(
+            &serde_json::json!({"program": a.program.display().to_string(), "expect": expect, "trials": rows, "summary": summary}),
+        );
     } else {
         println!("intended: {expect}");
         for (rope, t) in &tallies {
@@ -118,4 +144,21 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// A failure's kind, for the tally: what went wrong, not where.
+fn failure_kind(message: &str) -> &'static str {
+    if message.contains("reach") {
+        "out of the arm's reach"
+    } else if message.contains("outside the workspace") {
+        "outside the workspace box"
+    } else if message.contains("past its limit") || message.contains("wrist range") {
+        "joint limit"
+    } else if message.starts_with("vision") || message.contains("image") {
+        "vision"
+    } else if message.contains("segment") {
+        "segment missing (the rope's structure changed)"
+    } else {
+        "controller or line"
+    }
 }
