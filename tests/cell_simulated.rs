@@ -48,3 +48,46 @@ fn grasp_and_move_carry_the_rope_point_to_the_destination() {
     );
     let _ = (g, P2::origin());
 }
+
+/// The paper's Figure 3 fragment, run on a rope laid out like its Figure 2.
+#[test]
+fn figure3_runs_on_a_figure2_rope_and_crosses_the_free_end_over_the_base() {
+    let rope = knotwork::knot::load_rope_file(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/ropes/figure2.json"
+    )))
+    .unwrap();
+    let mut c = ArmWorkcell::connect_simulated(&SimulatedOptions {
+        start: Some(rope.centerline),
+        ..SimulatedOptions::default()
+    })
+    .unwrap();
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/programs/figure3-fragment.knot"
+    ))
+    .unwrap();
+    let p = parse(&text, "figure3").unwrap();
+    let mut codes = Vec::new();
+    let out = knotwork::cell::runner::run_program(&mut c, &p, |s| {
+        if let knotwork::cell::runner::Step::Command { result: Ok(ex), .. } = s
+            && let Some(f) = &ex.frame
+        {
+            codes.push(f.graph.gauss_code());
+        }
+    });
+    assert!(out.failure.is_none(), "{:?} codes {codes:?}", out.failure);
+    assert_eq!(out.completed, 8);
+    // After the first two moves and the drop, the free end lies across the base: one crossing,
+    // the free end over (the rope's second passage).
+    assert_eq!(codes.len(), 1);
+    let first = codes[0].split(' ').collect::<Vec<_>>();
+    assert_eq!(first.len(), 2, "{codes:?}");
+    assert!(
+        first[0].starts_with('U') && first[1].starts_with('O'),
+        "{codes:?}"
+    );
+    // At the end the standing part has been carried over the free end too.
+    let fin = out.final_gauss_code.unwrap();
+    assert!(fin.split(' ').count() >= 4, "final {fin}");
+}

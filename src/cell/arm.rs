@@ -41,6 +41,9 @@ pub struct SimulatedOptions {
     pub render: RenderOptions,
     /// Baud rate the host opens the pseudo-terminal at (as it would a real port).
     pub baud: u32,
+    /// Lay the rope along this centreline (standing end first, table frame) instead of a random
+    /// start; it is settled and its standing end pinned where it starts.
+    pub start: Option<Vec<P3>>,
 }
 
 impl Default for SimulatedOptions {
@@ -51,6 +54,7 @@ impl Default for SimulatedOptions {
             camera: Camera::default(),
             render: RenderOptions::default(),
             baud: crate::robot::port::DEFAULT_BAUD,
+            start: None,
         }
     }
 }
@@ -88,7 +92,19 @@ impl ArmWorkcell {
             camera: o.camera.clone(),
             ..StartOptions::default()
         };
-        let world = World::random_start(spec, o.seed, &start).map_err(cell_err)?;
+        let world = match &o.start {
+            None => World::random_start(spec, o.seed, &start).map_err(cell_err)?,
+            Some(path) => {
+                let table = crate::sim::Table::for_camera(&o.camera, 0.025);
+                let mut w = World::new(spec, path, None, table, true).map_err(cell_err)?;
+                w.settle();
+                w
+            }
+        };
+        let mut world = world;
+        // The gripper is where the arm's tool is at power-on, so the first motion starts there.
+        world.gripper.pose = super::puma_model::gripper_pose(&cell_robot().fk(&QR));
+        world.set_gripper_pose(world.gripper.pose);
         let cell = WorldCell::new(world);
         let shared = cell.world.clone();
         let robot = cell_robot();

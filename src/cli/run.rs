@@ -22,6 +22,9 @@ pub struct RunArgs {
     /// Rope preset of the simulated cell (nylon-6mm, nylon-12mm, …).
     #[arg(long, default_value = "nylon-6mm")]
     pub rope: String,
+    /// Lay the simulated rope along this rope file's centreline instead of a random start.
+    #[arg(long, conflicts_with = "port")]
+    pub start: Option<PathBuf>,
     /// A real arm's serial port (e.g. /dev/ttyUSB0); without it, the simulated cell.
     #[arg(long)]
     pub port: Option<String>,
@@ -87,11 +90,22 @@ fn load_camera(path: &Option<PathBuf>) -> Result<Camera, CliError> {
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     let (program, intended) = load_any_program(&a.program)?;
     let mut cell = match &a.port {
-        None => ArmWorkcell::connect_simulated(&SimulatedOptions {
-            seed: a.seed,
-            rope: a.rope.clone(),
-            ..SimulatedOptions::default()
-        }),
+        None => {
+            let start = match &a.start {
+                Some(p) => Some(
+                    crate::knot::load_rope_file(p)
+                        .map_err(|e| CliError::io(e.to_string()))?
+                        .centerline,
+                ),
+                None => None,
+            };
+            ArmWorkcell::connect_simulated(&SimulatedOptions {
+                seed: a.seed,
+                rope: a.rope.clone(),
+                start,
+                ..SimulatedOptions::default()
+            })
+        }
         Some(port) => {
             let image = a.image.clone().ok_or_else(|| {
                 CliError::rejected(
