@@ -61,14 +61,16 @@ fn distance(a: &Joints, b: &Joints) -> f64 {
 }
 
 impl ArmModel for PumaArm {
-    fn solve_near(&self, pose: &ToolPose, near: &Joints) -> Result<Joints, String> {
+    fn solve_near(&self, pose: &ToolPose, near: &Joints, switch: bool) -> Result<Joints, String> {
         let iso = tool_isometry(pose);
         let mut best: Option<(f64, Joints)> = None;
         let mut outside: Option<String> = None;
         // The configuration the arm is in first; another only when that one cannot reach.
         let current = Puma560::config_of(near);
         let mut configs = vec![current];
-        configs.extend(Config::all().into_iter().filter(|c| *c != current));
+        if switch {
+            configs.extend(Config::all().into_iter().filter(|c| *c != current));
+        }
         for (k, c) in configs.iter().enumerate() {
             let Ok(sol) = self.robot.ik_config(&iso, *c, Some(near)) else {
                 continue;

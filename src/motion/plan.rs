@@ -37,9 +37,12 @@ pub struct ToolPose {
 
 /// What the planner needs of an arm: inverse kinematics near a known configuration.
 pub trait ArmModel {
-    /// Joint angles reaching `pose` in the same configuration as `near`, with the wrist angles
-    /// unwrapped to the values nearest `near`; an error (in words) when out of reach or limits.
-    fn solve_near(&self, pose: &ToolPose, near: &Joints) -> Result<Joints, String>;
+    /// Joint angles reaching `pose` with the wrist angles unwrapped to the values nearest
+    /// `near`, in `near`'s configuration — or, when `switch` allows (the free approach to a
+    /// grasp), another configuration if that one cannot. Never switching while the rope is held
+    /// matters: a joint-interpolated change of configuration swings the wrist half a turn and
+    /// the rope with it. An error (in words) when out of reach or limits.
+    fn solve_near(&self, pose: &ToolPose, near: &Joints, switch: bool) -> Result<Joints, String>;
     /// The arm's rest configuration (where plans start).
     fn home(&self) -> Joints;
 }
@@ -207,6 +210,8 @@ pub enum PlanError {
 }
 
 struct Planner<'a> {
+    /// Whether the next solve may change configuration (only the approach to a grasp).
+    switch: bool,
     arm: &'a dyn ArmModel,
     s: &'a PlanSettings,
     ops: Vec<ArmOp>,
@@ -229,7 +234,7 @@ impl<'a> Planner<'a> {
             });
         }
         self.arm
-            .solve_near(pose, &self.joints)
+            .solve_near(pose, &self.joints, self.switch)
             .map_err(|why| PlanError::Unreachable {
                 what,
                 x: p.x,
@@ -262,21 +267,7 @@ impl<'a> Planner<'a> {
     /// way round; the intermediate solutions are checked but only the end is sent.
     fn turn_to(&mut self, to: ToolPose, what: &'static str) -> Result<(), PlanError> {
         let from = self.pose.unwrap_or(to);
-        let dyaw = to.yaw - from.yaw;
-        let steps = ((dyaw.abs() / self.s.yaw_step).ceil() as usize).max(1);
-        let mut q = self.joints;
-        for k in 1..=steps {
-            let f = k as f64 / steps as f64;
-            let p = ToolPose {
-                position: from.position + (to.position - from.position) * f,
-                yaw: from.yaw + dyaw * f,
-            };
-            let saved = self.joints;
-            self.joints = q;
-            let r = self.solve(&p, what);
-            self.joints = saved;
-            q = r?;
-        }
+        let q = self.try_turn(&self.joints, &from, &to, what)?;
         self.joints = q;
         self.pose = Some(to);
         self.ops.push(ArmOp::Move {
@@ -288,8 +279,11 @@ impl<'a> Planner<'a> {
         Ok(())
     }
 
-    /// Whether the wrist can follow a turn from `from` to `to` from joints `q`; the first pose
-    /// that fails says why.
+    /// Follows a turn from `from` to `to` (from joints `q`) in small steps, each solved near the
+    /// last; the first pose that fails says why. A joint that jumps between two steps has run
+    /// out of range and been put back a whole turn (the IK's in-limit equivalent angle): the
+    /// arm cannot make that turn continuously, and a whole-turn wrist reversal would wind the
+    /// rope, so it is an error naming the joint.
     fn try_turn(
         &self,
         q: &Joints,
@@ -298,21 +292,42 @@ impl<'a> Planner<'a> {
         what: &'static str,
     ) -> Result<Joints, PlanError> {
         let dyaw = to.yaw - from.yaw;
-        let steps = ((dyaw.abs() / self.s.yaw_step).ceil() as usize).max(1);
+        let dist = (to.position - from.position).norm();
+        let steps = ((dyaw.abs() / self.s.yaw_step).ceil() as usize)
+            .max((dist / 0.02).ceil() as usize)
+            .max(1);
         let mut probe = Planner {
+            switch: false,
             arm: self.arm,
             s: self.s,
             ops: Vec::new(),
             joints: *q,
             pose: None,
         };
+        let max_jump = (3.0 * self.s.yaw_step).max(0.6);
         for k in 1..=steps {
             let f = k as f64 / steps as f64;
             let p = ToolPose {
                 position: from.position + (to.position - from.position) * f,
                 yaw: from.yaw + dyaw * f,
             };
-            probe.joints = probe.solve(&p, what)?;
+            let next = probe.solve(&p, what)?;
+            if let Some(j) = (0..6).find(|&j| (next[j] - probe.joints[j]).abs() > max_jump) {
+                return Err(PlanError::Unreachable {
+                    what,
+                    x: p.position.x,
+                    y: p.position.y,
+                    z: p.position.z,
+                    yaw_deg: p.yaw.to_degrees(),
+                    why: format!(
+                        "joint {} would have to go past its limit (from {:.0}° it would jump to {:.0}°)",
+                        j + 1,
+                        probe.joints[j].to_degrees(),
+                        next[j].to_degrees()
+                    ),
+                });
+            }
+            probe.joints = next;
         }
         Ok(probe.joints)
     }
@@ -344,25 +359,28 @@ pub fn plan_grasp(
     for offset in [0.0, PI] {
         let yaw = wrap_angle(grasp.orientation + offset);
         let mut pl = Planner {
+            switch: false,
             arm,
             s,
             ops: Vec::new(),
             joints: state.joints,
             pose: state.pose,
         };
-        let r = pl
-            .go(
-                pl.at(&p, s.hover_height, yaw),
-                Interpolation::Joint,
-                "above the grasp point",
+        // The free approach may change configuration; nothing after it may.
+        pl.switch = true;
+        let above = pl.go(
+            pl.at(&p, s.hover_height, yaw),
+            Interpolation::Joint,
+            "above the grasp point",
+        );
+        pl.switch = false;
+        let r = above.and_then(|_| {
+            pl.go(
+                pl.at(&p, s.grasp_height, yaw),
+                Interpolation::Straight,
+                "down to the rope",
             )
-            .and_then(|_| {
-                pl.go(
-                    pl.at(&p, s.grasp_height, yaw),
-                    Interpolation::Straight,
-                    "down to the rope",
-                )
-            });
+        });
         match r {
             Ok(()) => {
                 let here = pl.at(&p, s.carry_height, yaw);
@@ -428,6 +446,7 @@ pub fn plan_move(
         return Err(PlanError::NothingHeld);
     }
     let mut pl = Planner {
+        switch: false,
         arm,
         s,
         ops: Vec::new(),
@@ -449,8 +468,7 @@ pub fn plan_move(
         .and_then(|q| pl.try_turn(&q, &via, &goal, "above the destination"));
     // Only a wrist out of range is mended by a re-grasp; anything else (reach, the workspace,
     // another joint) is the answer.
-    let wrist_only =
-        |e: &PlanError| matches!(e, PlanError::Unreachable { why, .. } if why.contains("joint 6"));
+    let wrist_only = |e: &PlanError| matches!(e, PlanError::Unreachable { why, .. } if why.contains("joint 6") || why.contains("joint 4"));
     if let Err(e) = &direct
         && !wrist_only(e)
     {
@@ -540,6 +558,7 @@ pub fn plan_drop(
     s: &PlanSettings,
 ) -> Result<(ArmPlan, ArmState), PlanError> {
     let mut pl = Planner {
+        switch: false,
         arm,
         s,
         ops: vec![ArmOp::Open],
@@ -598,7 +617,12 @@ pub(crate) mod tests {
     }
 
     impl ArmModel for ToyArm {
-        fn solve_near(&self, pose: &ToolPose, near: &Joints) -> Result<Joints, String> {
+        fn solve_near(
+            &self,
+            pose: &ToolPose,
+            near: &Joints,
+            _switch: bool,
+        ) -> Result<Joints, String> {
             let d = pose.position - P3::new(0.0, -0.6, 0.0);
             if d.norm() > 0.9 {
                 return Err("out of reach".into());
