@@ -68,15 +68,13 @@ impl ArmModel for PumaArm {
         // The configuration the arm is in first; another only when that one cannot reach.
         let current = Puma560::config_of(near);
         let mut configs = vec![current];
-        if switch {
-            configs.extend(Config::all().into_iter().filter(|c| *c != current));
-        }
+        configs.extend(Config::all().into_iter().filter(|c| *c != current));
         for (k, c) in configs.iter().enumerate() {
             let Ok(sol) = self.robot.ik_config(&iso, *c, Some(near)) else {
                 continue;
             };
             if sol.within_limits {
-                let d = distance(&sol.joints, near) + if k == 0 { 0.0 } else { 100.0 };
+                let d = distance(&sol.joints, near) + if k == 0 || !switch { 0.0 } else { 100.0 };
                 if best.is_none_or(|(bd, _)| d < bd) {
                     best = Some((d, sol.joints));
                 }
@@ -121,26 +119,35 @@ mod tests {
     }
 
     #[test]
-    fn the_cell_arm_reaches_the_centre_at_every_yaw_and_unwraps_the_wrist() {
+    fn the_cell_arm_reaches_the_centre_at_every_yaw_and_turns_the_wrist_continuously() {
         let arm = PumaArm::new(cell_robot(), crate::robot::kinematics::QR);
-        let mut q = arm.home;
-        for k in 0..=36 {
+        let at = |yaw: f64| ToolPose {
+            position: P3::new(0.0, 0.0, 0.06),
+            yaw,
+        };
+        // Every yaw is reachable from home.
+        for k in 0..36 {
             let yaw = k as f64 * 10f64.to_radians();
-            let pose = ToolPose {
-                position: P3::new(0.0, 0.0, 0.06),
-                yaw,
-            };
-            let next = arm
-                .solve_near(&pose, &q)
+            let q = arm
+                .solve_near(&at(yaw), &arm.home, true)
                 .unwrap_or_else(|e| panic!("yaw {k}0°: {e}"));
-            if k > 0 {
-                // Following the turn in 10° steps never jumps the wrist a whole turn.
-                assert!((next[5] - q[5]).abs() < 0.5, "joint 6 jumped at {k}0°");
+            assert!((arm.robot.fk(&q).translation.vector - at(yaw).position.coords).norm() < 1e-9);
+        }
+        // Turning in 10° steps, each solved near the last, the wrist follows continuously for at
+        // least half a turn; where it runs out, the jump shows (the planner's cue to re-grasp).
+        let mut q = arm.solve_near(&at(0.0), &arm.home, true).unwrap();
+        let mut reached = 0;
+        for k in 1..=36 {
+            let next = arm
+                .solve_near(&at(k as f64 * 10f64.to_radians()), &q, false)
+                .unwrap();
+            if (0..6).any(|j| (next[j] - q[j]).abs() > 0.6) {
+                break;
             }
-            let back = arm.robot.fk(&next).translation.vector;
-            assert!((back - pose.position.coords).norm() < 1e-9);
+            reached = k * 10;
             q = next;
         }
+        assert!(reached >= 180, "the wrist followed only {reached}°");
     }
 
     #[test]
@@ -153,6 +160,7 @@ mod tests {
                     yaw: 0.0,
                 },
                 &arm.home,
+                true,
             )
             .unwrap_err();
         assert!(e.contains("reach") || e.contains("limit"), "{e}");

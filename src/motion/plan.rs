@@ -38,10 +38,11 @@ pub struct ToolPose {
 /// What the planner needs of an arm: inverse kinematics near a known configuration.
 pub trait ArmModel {
     /// Joint angles reaching `pose` with the wrist angles unwrapped to the values nearest
-    /// `near`, in `near`'s configuration — or, when `switch` allows (the free approach to a
-    /// grasp), another configuration if that one cannot. Never switching while the rope is held
-    /// matters: a joint-interpolated change of configuration swings the wrist half a turn and
-    /// the rope with it. An error (in words) when out of reach or limits.
+    /// `near`. With `switch` (the free approach to a grasp) the arm keeps `near`'s configuration
+    /// when it can and takes another when it must; without it (while the rope is held) it takes
+    /// the solution nearest `near` in joint space, whatever its configuration label — a
+    /// continuous motion through the wrist singularity changes the label, not the joints, and the
+    /// planner checks that no joint jumps. An error (in words) when out of reach or limits.
     fn solve_near(&self, pose: &ToolPose, near: &Joints, switch: bool) -> Result<Joints, String>;
     /// The arm's rest configuration (where plans start).
     fn home(&self) -> Joints;
@@ -304,32 +305,56 @@ impl<'a> Planner<'a> {
             joints: *q,
             pose: None,
         };
-        let max_jump = (3.0 * self.s.yaw_step).max(0.6);
+        let at = |f: f64| ToolPose {
+            position: from.position + (to.position - from.position) * f,
+            yaw: from.yaw + dyaw * f,
+        };
         for k in 1..=steps {
-            let f = k as f64 / steps as f64;
-            let p = ToolPose {
-                position: from.position + (to.position - from.position) * f,
-                yaw: from.yaw + dyaw * f,
-            };
-            let next = probe.solve(&p, what)?;
-            if let Some(j) = (0..6).find(|&j| (next[j] - probe.joints[j]).abs() > max_jump) {
-                return Err(PlanError::Unreachable {
-                    what,
-                    x: p.position.x,
-                    y: p.position.y,
-                    z: p.position.z,
-                    yaw_deg: p.yaw.to_degrees(),
-                    why: format!(
-                        "joint {} would have to go past its limit (from {:.0}° it would jump to {:.0}°)",
-                        j + 1,
-                        probe.joints[j].to_degrees(),
-                        next[j].to_degrees()
-                    ),
-                });
-            }
-            probe.joints = next;
+            let (f0, f1) = ((k - 1) as f64 / steps as f64, k as f64 / steps as f64);
+            probe.joints = probe.follow(&at, f0, f1, 0, what)?;
         }
         Ok(probe.joints)
+    }
+
+    /// Solves at `f1` from the joints at `f0`; a joint that jumps is looked at more closely,
+    /// halving the step up to 6 times, so a fast but continuous swing (near a wrist
+    /// singularity) passes while a jump that stays (the IK putting a joint back a whole turn at
+    /// its limit) is an error naming the joint.
+    fn follow(
+        &mut self,
+        at: &dyn Fn(f64) -> ToolPose,
+        f0: f64,
+        f1: f64,
+        depth: u32,
+        what: &'static str,
+    ) -> Result<Joints, PlanError> {
+        let p = at(f1);
+        let next = self.solve(&p, what)?;
+        let limit = 0.6 / f64::from(1u32 << depth.min(6)).sqrt();
+        let Some(j) = (0..6).find(|&j| (next[j] - self.joints[j]).abs() > limit) else {
+            return Ok(next);
+        };
+        if depth < 6 {
+            let mid = 0.5 * (f0 + f1);
+            let saved = self.joints;
+            self.joints = self.follow(at, f0, mid, depth + 1, what)?;
+            let r = self.follow(at, mid, f1, depth + 1, what);
+            self.joints = saved;
+            return r;
+        }
+        Err(PlanError::Unreachable {
+            what,
+            x: p.position.x,
+            y: p.position.y,
+            z: p.position.z,
+            yaw_deg: p.yaw.to_degrees(),
+            why: format!(
+                "joint {} would have to go past its limit (from {:.0}° it would jump to {:.0}°)",
+                j + 1,
+                self.joints[j].to_degrees(),
+                next[j].to_degrees()
+            ),
+        })
     }
 
     fn can_turn(&self, q: &Joints, from: &ToolPose, to: &ToolPose) -> bool {
