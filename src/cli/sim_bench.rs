@@ -1,7 +1,7 @@
 //! `knotwork sim-bench [--segments 100] [--seconds 10] [--json]`: the rope benchmark scene.
 
 use super::{CliError, print_json};
-use crate::sim::bench;
+use crate::sim::{SimParams, bench};
 
 #[derive(clap::Args, Debug)]
 pub struct SimBenchArgs {
@@ -14,6 +14,15 @@ pub struct SimBenchArgs {
     /// Seed of the starting state and the carries.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Longest substep (s); default 0.002.
+    #[arg(long)]
+    pub max_substep: Option<f64>,
+    /// Solver iterations per substep; default 2.
+    #[arg(long)]
+    pub iterations: Option<usize>,
+    /// Stretch sweep pairs per iteration; default 2.
+    #[arg(long)]
+    pub stretch_sweeps: Option<usize>,
     /// Print the report as JSON.
     #[arg(long)]
     pub json: bool,
@@ -32,8 +41,23 @@ pub fn run(a: SimBenchArgs) -> Result<(), CliError> {
             a.seconds
         )));
     }
-    let r =
-        bench::run(a.segments, a.seconds, a.seed).map_err(|e| CliError::rejected(e.to_string()))?;
+    let mut params = SimParams::default();
+    if let Some(h) = a.max_substep {
+        if !(h.is_finite() && h > 0.0 && h <= 0.01) {
+            return Err(CliError::rejected(format!(
+                "--max-substep {h} must be in (0, 0.01] s"
+            )));
+        }
+        params.max_substep = h;
+    }
+    if let Some(n) = a.iterations {
+        params.iterations = n.clamp(1, 100);
+    }
+    if let Some(n) = a.stretch_sweeps {
+        params.stretch_sweeps = n.clamp(1, 100);
+    }
+    let r = bench::run(a.segments, a.seconds, a.seed, params)
+        .map_err(|e| CliError::rejected(e.to_string()))?;
     if a.json {
         print_json(&serde_json::to_value(&r).map_err(|e| CliError::io(e.to_string()))?);
     } else {

@@ -2,7 +2,7 @@
 //! tests: a 1.0 m rope of 1 cm diameter and 80 g on the table; repeatedly grasp a random point,
 //! lift it 10 cm, carry it 30 cm over the rope, lower it and drop it.
 
-use super::{GripperPose, RopeSpec, SimError, StartOptions, World};
+use super::{GripperPose, RopeSpec, SimError, SimParams, StartOptions, World};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
@@ -44,8 +44,16 @@ pub fn random_carry(world: &mut World, rng: &mut ChaCha8Rng) -> bool {
     let l = world.rope.rest;
     // Not too near the pinned standing end, which runs off the table edge.
     let first = ((0.15 / l).ceil() as usize).min(n - 1);
-    let k = rng.random_range(first..=n);
     let x = world.rope.x.clone();
+    // A point lying on the table inside the camera's view (what vision could pick).
+    let view = super::Table::for_camera(&crate::camera::Camera::default(), -0.04);
+    let mut k = rng.random_range(first..=n);
+    for _ in 0..50 {
+        if view.over(&x[k]) && x[k].z < 2.0 * d {
+            break;
+        }
+        k = rng.random_range(first..=n);
+    }
     let p = x[k];
     let t = if k < n {
         x[k + 1] - x[k - 1]
@@ -72,13 +80,18 @@ pub fn random_carry(world: &mut World, rng: &mut ChaCha8Rng) -> bool {
     };
     let reach = k as f64 * l * 0.85;
     let anchor = world.anchor.unwrap_or(x[0]);
-    let (hx, hy) = (world.table.half_x - 0.09, world.table.half_y - 0.09);
     let mut goal = None;
     for attempt in 0..40 {
         let dist = if attempt < 30 { 0.30 } else { 0.15 };
         let a = base + rng.random_range(-1.0..1.0);
         let g = p.xy() + nalgebra::Vector2::new(a.cos(), a.sin()) * dist;
-        if g.x.abs() < hx && g.y.abs() < hy && (g - anchor.xy()).norm() < reach {
+        let lifted = nalgebra::Vector3::new(g.x, g.y, p.z + 0.10);
+        // Keep clear of the edge the standing end runs off: rope dragged there falls off.
+        let off_edge = world.table.min_y - view.min_y;
+        if view.over(&lifted)
+            && g.y > view.min_y + 0.06 + off_edge.max(0.0)
+            && (lifted - anchor).norm() < reach
+        {
             goal = Some(g);
             break;
         }
@@ -98,7 +111,12 @@ pub fn random_carry(world: &mut World, rng: &mut ChaCha8Rng) -> bool {
 }
 
 /// The benchmark: `segments` segments, at least `seconds` of simulated time of carrying.
-pub fn run(segments: usize, seconds: f64, seed: u64) -> Result<BenchReport, SimError> {
+pub fn run(
+    segments: usize,
+    seconds: f64,
+    seed: u64,
+    params: SimParams,
+) -> Result<BenchReport, SimError> {
     let spec = RopeSpec::preset("bench")?;
     let opts = StartOptions {
         segments: Some(segments),
@@ -106,6 +124,7 @@ pub fn run(segments: usize, seconds: f64, seed: u64) -> Result<BenchReport, SimE
         ..StartOptions::default()
     };
     let mut world = World::random_start(spec, seed, &opts)?;
+    world.params = params;
     let mut rng = ChaCha8Rng::seed_from_u64(seed ^ 0x5eed);
     let start_sim = world.time;
     let start_substeps = world.stats.substeps;

@@ -6,7 +6,8 @@
 //! better than few substeps with many iterations. The same small substeps are what the contact
 //! needs anyway (no point may move more than a quarter diameter per substep).
 //!
-//! - Stretch: a hard distance constraint per segment, projected in alternating sweeps.
+//! - Stretch: a hard distance constraint per segment, solved for the whole chain at once
+//!   (a tridiagonal Newton step, see [`Rope::solve_stretch_direct`]).
 //! - Bending: per interior particle the vector constraint `C = x(i−1) − 2x(i) + x(i+1)` with
 //!   XPBD compliance `α = l³ / EI`: its energy `|C|²/(2α)` is the discrete form of
 //!   `EI κ² / 2` per unit length, so bending stiffness is physical and independent of the
@@ -37,6 +38,11 @@ pub struct Rope {
     pub w_free: f64,
     bend_lambda: Vec<V3>,
     scratch: Vec<V3>,
+    // Workspace of the direct chain solve.
+    dirs: Vec<V3>,
+    diag: Vec<f64>,
+    upper: Vec<f64>,
+    rhs: Vec<f64>,
 }
 
 impl Rope {
@@ -75,6 +81,10 @@ impl Rope {
             w_free,
             bend_lambda: vec![V3::zeros(); n + 1],
             scratch: vec![V3::zeros(); n + 1],
+            dirs: vec![V3::zeros(); n],
+            diag: vec![0.0; n],
+            upper: vec![0.0; n],
+            rhs: vec![0.0; n],
             x,
             spec,
         }
@@ -108,26 +118,74 @@ impl Rope {
         self.bend_lambda.iter_mut().for_each(|l| *l = V3::zeros());
     }
 
-    /// One sweep of the length constraints, forward or backward.
-    pub(crate) fn solve_stretch(&mut self, forward: bool) {
+    /// All length constraints at once: one Newton step of the chain's constraint system.
+    ///
+    /// For a chain, `J W Jᵀ` is tridiagonal (segment i couples only to i ± 1 through their
+    /// shared particle), so the step is an O(N) Thomas solve — the "direct solver for rods"
+    /// idea. Gauss–Seidel sweeps would need O(N) sweeps to carry a pull from one end of a
+    /// 100-segment rope to the other; this makes the rope inextensible in one or two steps.
+    pub(crate) fn solve_stretch_direct(&mut self) {
         let n = self.segments();
         let l = self.rest;
-        for k in 0..n {
-            let i = if forward { k } else { n - 1 - k };
-            let (w0, w1) = (self.w[i], self.w[i + 1]);
-            let ws = w0 + w1;
-            if ws <= 0.0 {
-                continue;
-            }
+        for i in 0..n {
             let e = self.x[i + 1] - self.x[i];
             let len = e.norm();
-            if len < 1e-12 {
+            self.dirs[i] = if len > 1e-12 { e / len } else { V3::zeros() };
+            self.rhs[i] = -(len - l);
+        }
+        for i in 0..n {
+            let d = self.w[i] + self.w[i + 1];
+            self.diag[i] = d;
+            self.upper[i] = if i + 1 < n {
+                -self.w[i + 1] * self.dirs[i].dot(&self.dirs[i + 1])
+            } else {
+                0.0
+            };
+        }
+        // Rows of segments with both ends kinematic carry no unknown: identity rows.
+        for i in 0..n {
+            if self.diag[i] <= 0.0 {
+                self.diag[i] = 1.0;
+                self.rhs[i] = 0.0;
+                self.upper[i] = 0.0;
+                if i > 0 {
+                    self.upper[i - 1] = 0.0;
+                }
+            }
+        }
+        // Thomas algorithm (symmetric: lower[i] = upper[i - 1]); forward elimination.
+        for i in 1..n {
+            let lo = self.upper[i - 1];
+            if lo == 0.0 {
                 continue;
             }
-            let c = len - l;
-            let corr = e * (c / (len * ws));
-            self.x[i] += corr * w0;
-            self.x[i + 1] -= corr * w1;
+            let m = lo / self.diag[i - 1];
+            self.diag[i] -= m * self.upper[i - 1];
+            self.rhs[i] -= m * self.rhs[i - 1];
+        }
+        // Back substitution into rhs (now the multipliers).
+        for i in (0..n).rev() {
+            let mut v = self.rhs[i];
+            if i + 1 < n {
+                v -= self.upper[i] * self.rhs[i + 1];
+            }
+            self.rhs[i] = v / self.diag[i];
+        }
+        // An infeasible system (rope pulled taut between two held points) has no solution;
+        // bound the step so it stays bounded instead of diverging.
+        let cap = 0.25 * l;
+        for r in &mut self.rhs {
+            *r = r.clamp(-cap, cap);
+        }
+        for i in 0..=n {
+            let mut dx = V3::zeros();
+            if i < n {
+                dx -= self.dirs[i] * self.rhs[i];
+            }
+            if i > 0 {
+                dx += self.dirs[i - 1] * self.rhs[i - 1];
+            }
+            self.x[i] += dx * self.w[i];
         }
     }
 

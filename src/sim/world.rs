@@ -18,17 +18,18 @@ use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::{Deserialize, Serialize};
 
-/// The table: a slab whose top is the plane z = 0 over `|x| ≤ half_x, |y| ≤ half_y`.
+/// The table: a slab whose top is the plane z = 0 over `min_x ≤ x ≤ max_x, min_y ≤ y ≤ max_y`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Table {
-    pub half_x: f64,
-    pub half_y: f64,
+    pub min_x: f64,
+    pub max_x: f64,
+    pub min_y: f64,
+    pub max_y: f64,
     pub thickness: f64,
 }
 
 impl Table {
-    /// A table whose edges lie `margin` metres outside what `camera` sees of the table plane,
-    /// so rope trailing off an edge leaves the image at its border.
+    /// A table whose edges lie `margin` metres outside what `camera` sees of the table plane.
     pub fn for_camera(camera: &Camera, margin: f64) -> Table {
         let a = camera.unproject(&crate::geometry::P2::new(0.0, 0.0), 0.0);
         let b = camera.unproject(
@@ -36,17 +37,39 @@ impl Table {
             0.0,
         );
         Table {
-            half_x: (b.x - a.x).abs() / 2.0 + margin,
-            half_y: (b.y - a.y).abs() / 2.0 + margin,
+            min_x: a.x.min(b.x) - margin,
+            max_x: a.x.max(b.x) + margin,
+            min_y: a.y.min(b.y) - margin,
+            max_y: a.y.max(b.y) + margin,
             thickness: 0.03,
         }
+    }
+
+    /// The cell's table: its `edge` 2.5 cm outside the camera's view (the standing end runs off
+    /// there, leaving the image at its border), the other three edges 40 cm out, so rope pushed
+    /// out of view stays on the table as on a real bench.
+    pub fn with_standing_edge(camera: &Camera, edge: Edge) -> Table {
+        let near = Table::for_camera(camera, 0.025);
+        let mut t = Table::for_camera(camera, 0.4);
+        match edge {
+            Edge::Bottom => t.min_y = near.min_y,
+            Edge::Top => t.max_y = near.max_y,
+            Edge::Left => t.min_x = near.min_x,
+            Edge::Right => t.max_x = near.max_x,
+        }
+        t
+    }
+
+    /// Whether a table-frame point lies over the table top.
+    pub fn over(&self, p: &V3) -> bool {
+        p.x >= self.min_x && p.x <= self.max_x && p.y >= self.min_y && p.y <= self.max_y
     }
 
     /// The closest point of the slab to `p`.
     fn closest(&self, p: &V3) -> V3 {
         V3::new(
-            p.x.clamp(-self.half_x, self.half_x),
-            p.y.clamp(-self.half_y, self.half_y),
+            p.x.clamp(self.min_x, self.max_x),
+            p.y.clamp(self.min_y, self.max_y),
             p.z.clamp(-self.thickness, 0.0),
         )
     }
@@ -54,7 +77,7 @@ impl Table {
 
 impl Default for Table {
     fn default() -> Self {
-        Table::for_camera(&Camera::default(), 0.025)
+        Table::with_standing_edge(&Camera::default(), Edge::Bottom)
     }
 }
 
@@ -65,6 +88,8 @@ pub struct SimParams {
     pub max_substep: f64,
     /// Gauss–Seidel iterations per substep.
     pub iterations: usize,
+    /// Direct (whole-chain) stretch solves per iteration.
+    pub stretch_sweeps: usize,
     /// Gravity (m/s², along −z).
     pub gravity: f64,
 }
@@ -74,6 +99,7 @@ impl Default for SimParams {
         SimParams {
             max_substep: 0.002,
             iterations: 2,
+            stretch_sweeps: 1,
             gravity: 9.81,
         }
     }
@@ -96,6 +122,10 @@ pub struct SimStats {
     /// Worst overlap of two capsules or of rope into the table (m).
     pub max_penetration: f64,
     pub pass_throughs: u64,
+    /// Times the rope was pulled taut enough to slip out of the closed gripper.
+    pub slips: u64,
+    /// When and on which segment the worst strain was seen.
+    pub max_stretch_at: (f64, usize),
     /// The first few pass-throughs, for diagnosis.
     pub events: Vec<PassThrough>,
 }
@@ -216,8 +246,7 @@ impl World {
     /// Deterministic for a seed on one machine.
     pub fn random_start(spec: RopeSpec, seed: u64, opts: &StartOptions) -> Result<World, SimError> {
         spec.validate()?;
-        let table = Table::for_camera(&opts.camera, 0.025);
-        let path = random_path(&spec, seed, &opts.camera, &table, opts.edge)?;
+        let (path, table) = random_path(&spec, seed, &opts.camera, opts.edge)?;
         let mut w = World::new(spec, &path, opts.segments, table, true)?;
         if opts.settle {
             w.settle();
@@ -387,11 +416,12 @@ impl World {
         let iters = self.params.iterations.max(1);
         for it in 0..iters {
             let last = it + 1 == iters;
-            rope.solve_stretch(it % 2 == 0);
             if alpha_tilde.is_finite() {
                 rope.solve_bend(alpha_tilde);
             }
-            rope.solve_stretch(it % 2 == 1);
+            for _ in 0..self.params.stretch_sweeps.max(1) {
+                rope.solve_stretch_direct();
+            }
             for p in &self.grid.pairs {
                 if let Some((depth, normal, s, t)) = project_pair(&mut rope.x, &rope.w, p, d)
                     && last
@@ -416,12 +446,20 @@ impl World {
                     continue;
                 }
                 let p = rope.x[i];
-                let inside = p.x.abs() <= self.table.half_x && p.y.abs() <= self.table.half_y;
+                let inside = self.table.over(&p);
                 if inside && p.z > -self.table.thickness {
-                    if p.z < r {
-                        self.table_push[i] += r - p.z;
-                        rope.x[i].z = r;
+                    // Out through the nearer face: the top, or the underside for rope that
+                    // swung under the table.
+                    if p.z > -0.5 * self.table.thickness {
+                        if p.z < r {
+                            self.table_push[i] += r - p.z;
+                            rope.x[i].z = r;
+                        }
+                    } else {
+                        rope.x[i].z = -self.table.thickness - r;
                     }
+                } else if inside && p.z > -self.table.thickness - r {
+                    rope.x[i].z = -self.table.thickness - r;
                 } else {
                     let q = self.table.closest(&p);
                     let diff = p - q;
@@ -452,9 +490,45 @@ impl World {
             };
             rope.x[i] -= tang * cut;
         }
+        // Friction cancels displacement the length constraint asked for (an impact's push is
+        // large), so finish with one more whole-chain length solve, then keep rope above the
+        // table top (a correction of micrometres, with no new friction).
+        rope.solve_stretch_direct();
+        rope.solve_stretch_direct();
+        for i in 0..rope.x.len() {
+            let p = rope.x[i];
+            if rope.w[i] > 0.0
+                && p.z < r
+                && p.z > -0.5 * self.table.thickness
+                && self.table.over(&p)
+            {
+                rope.x[i].z = r;
+            }
+        }
         rope.update_velocities(h);
         self.time += h;
         self.guard();
+        self.slip_if_taut();
+    }
+
+    /// A rope pulled taut (against the pinned end, or a knot pulled too hard) cannot stretch:
+    /// it slips out of the fingers. Model that by opening the hand when any segment is more
+    /// than 3 % long with the hand closed; the arm's program then sees the rope dropped.
+    fn slip_if_taut(&mut self) {
+        if !self.gripper.closed {
+            return;
+        }
+        let l = self.rope.rest;
+        let taut = self
+            .rope
+            .x
+            .windows(2)
+            .any(|e| (e[1] - e[0]).norm() > 1.03 * l);
+        if taut {
+            self.stats.slips += 1;
+            self.open_gripper();
+            self.gripper.closed = true;
+        }
     }
 
     /// End-of-substep checks: pass-throughs, penetration, stretch.
@@ -482,60 +556,69 @@ impl World {
             }
         }
         for p in x {
-            if p.x.abs() <= self.table.half_x && p.y.abs() <= self.table.half_y && p.z > -0.01 {
+            if self.table.over(p) && p.z > -0.01 {
                 pen = pen.max(r - p.z);
             }
         }
         self.stats.max_penetration = self.stats.max_penetration.max(pen);
-        self.stats.max_stretch = self.stats.max_stretch.max(self.rope.max_stretch());
+        let l = self.rope.rest;
+        for (i, e) in self.rope.x.windows(2).enumerate() {
+            let st = ((e[1] - e[0]).norm() - l) / l;
+            if st > self.stats.max_stretch {
+                self.stats.max_stretch = st;
+                self.stats.max_stretch_at = (self.time, i);
+            }
+        }
         self.stats.substeps += 1;
     }
 }
 
-/// A random smooth path for the rope: from a pin 3 cm below and 2 cm outside a table edge, up
-/// onto the table and in along a curve of random, smoothly varying curvature that stays inside
+/// A random smooth path for the rope: from a pin 2 cm outside a table edge, onto the table and in along a curve of random, smoothly varying curvature that stays inside
 /// the camera's view with a margin and never comes near itself.
 fn random_path(
     spec: &RopeSpec,
     seed: u64,
     camera: &Camera,
-    table: &Table,
     edge: Option<Edge>,
-) -> Result<Vec<P3>, SimError> {
+) -> Result<(Vec<P3>, Table), SimError> {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let edge = edge.unwrap_or(match rng.random_range(0..4) {
+        0 => Edge::Bottom,
+        1 => Edge::Top,
+        2 => Edge::Left,
+        _ => Edge::Right,
+    });
+    let table = Table::with_standing_edge(camera, edge);
     let r = spec.diameter / 2.0;
     let view = Table::for_camera(camera, 0.0);
+    let near = Table::for_camera(camera, 0.025);
     let margin = 0.03 + spec.diameter;
-    let (vx, vy) = (view.half_x - margin, view.half_y - margin);
+    let (vx, vy) = (view.max_x - margin, view.max_y - margin);
     let ds = 0.002;
     for _attempt in 0..2000 {
-        let edge = edge.unwrap_or(match rng.random_range(0..4) {
-            0 => Edge::Bottom,
-            1 => Edge::Top,
-            2 => Edge::Left,
-            _ => Edge::Right,
-        });
         let along: f64 = rng.random_range(-0.6..0.6);
         // Edge point, outward normal.
         let (e, out) = match edge {
             Edge::Bottom => (
-                V3::new(along * table.half_x, -table.half_y, 0.0),
+                V3::new(along * near.max_x, near.min_y, 0.0),
                 V3::new(0.0, -1.0, 0.0),
             ),
             Edge::Top => (
-                V3::new(along * table.half_x, table.half_y, 0.0),
+                V3::new(along * near.max_x, near.max_y, 0.0),
                 V3::new(0.0, 1.0, 0.0),
             ),
             Edge::Left => (
-                V3::new(-table.half_x, along * table.half_y, 0.0),
+                V3::new(near.min_x, along * near.max_y, 0.0),
                 V3::new(-1.0, 0.0, 0.0),
             ),
             Edge::Right => (
-                V3::new(table.half_x, along * table.half_y, 0.0),
+                V3::new(near.max_x, along * near.max_y, 0.0),
                 V3::new(1.0, 0.0, 0.0),
             ),
         };
-        let pin = e + out * 0.02 + V3::new(0.0, 0.0, -0.03);
+        // Pinned 2 cm beyond the edge, level with the table top: the rope runs off the table
+        // and out of the image there.
+        let pin = e + out * 0.02 + V3::new(0.0, 0.0, r);
         let lip = e + V3::new(0.0, 0.0, r);
         let mut pts = vec![pin, lip];
         let mut used = (lip - pin).norm();
@@ -590,7 +673,7 @@ fn random_path(
         }
         if clear {
             let _ = used;
-            return Ok(pts.into_iter().map(P3::from).collect());
+            return Ok((pts.into_iter().map(P3::from).collect(), table));
         }
     }
     Err(SimError::NoStartState { seed })
