@@ -291,6 +291,26 @@ impl Renderer {
             -self.options.gradient_angle.sin(),
         );
         let diag = ((w * w + h * h) as f64).sqrt() / 2.0;
+        // Tiles (16 px) near any rope or shadow: only there can shadow or occlusion be
+        // non-zero, so the rest of the table skips those lookups.
+        let tile = 16usize;
+        let (tw, th) = (w.div_ceil(tile), h.div_ceil(tile));
+        let mut busy = vec![false; tw * th];
+        for v in 0..h {
+            for u in 0..w {
+                let i = v * w + u;
+                let hit = frags[i].kind != KIND_TABLE
+                    || shadow_map.as_ref().is_some_and(|m| m[i].0 > 0.0);
+                if hit {
+                    let (tx, ty) = (u / tile, v / tile);
+                    for yy in ty.saturating_sub(1)..=(ty + 1).min(th - 1) {
+                        for xx in tx.saturating_sub(1)..=(tx + 1).min(tw - 1) {
+                            busy[yy * tw + xx] = true;
+                        }
+                    }
+                }
+            }
+        }
         let mut lin = vec![[0f32; 3]; w * h];
         let px_per_m = cam.fx / cam.position[2];
         for v in 0..h {
@@ -301,7 +321,10 @@ impl Renderer {
                 let p = cam.unproject(&pix, f.z as f64);
                 // Shadow: anything of the rope above along the light ray?
                 let mut lit = 1.0f32;
-                if let Some(map) = &shadow_map {
+                if let Some(map) = shadow_map
+                    .as_ref()
+                    .filter(|_| busy[(v / tile) * tw + u / tile])
+                {
                     let q = P3::new(
                         p.x - p.z * light.x / light.z,
                         p.y - p.z * light.y / light.z,
