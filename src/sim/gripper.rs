@@ -2,9 +2,9 @@
 //!
 //! The tool frame has z pointing down (the approach direction), its x axis at `yaw` about the
 //! table's z axis, and the fingers closing along its y axis; the tool point lies between the
-//! finger tips. Closing takes every rope particle inside the finger span (|x| ≤ width/2,
-//! |y| ≤ opening/2, from just below the tips up the finger length), squeezes it onto the
-//! jaw's centre plane and holds it rigidly in the tool frame; the rest of the rope follows
+//! finger tips. Closing takes the strand inside the finger span (|x| ≤ width/2,
+//! |y| ≤ opening/2, from just below the tips up the finger length) and holds it rigidly in the
+//! tool frame; the rest of the rope follows
 //! through the rod's constraints, so held rope trails and turns with the hand. Fingers do not
 //! collide with the rope (the arm planner keeps them clear).
 
@@ -86,22 +86,42 @@ impl Default for Gripper {
 }
 
 impl Gripper {
-    /// Particles the fingers would take if they closed now, with their squeezed offsets.
+    /// Particles the fingers would take if they closed now, with their tool-frame offsets.
     /// `radius` is the rope's radius: a rope lying just below the tips is still taken.
+    ///
+    /// One strand is taken: the contiguous run of particles inside the finger span around the
+    /// particle nearest the tool point. (Taking a second strand lying under it at a crossing
+    /// would weld two strands together.) Offsets are kept as found, so closing moves nothing.
     pub fn grasp_candidates(&self, x: &[V3], radius: f64) -> Vec<(usize, [f64; 3])> {
         let half_w = self.finger_width / 2.0;
         let half_gap = self.opening / 2.0;
-        let mut out = Vec::new();
-        for (i, p) in x.iter().enumerate() {
+        let inside = |p: &V3| {
             let l = self.pose.to_local(p);
-            if l.x.abs() <= half_w
+            l.x.abs() <= half_w
                 && l.y.abs() <= half_gap + radius
                 && l.z >= -(radius + 0.005)
                 && l.z <= self.finger_length
-            {
-                out.push((i, [l.x, 0.0, l.z]));
-            }
+        };
+        let Some(centre) = (0..x.len()).filter(|&i| inside(&x[i])).min_by(|&a, &b| {
+            let da = (x[a] - self.pose.position.coords).norm_squared();
+            let db = (x[b] - self.pose.position.coords).norm_squared();
+            da.total_cmp(&db)
+        }) else {
+            return Vec::new();
+        };
+        let mut lo = centre;
+        while lo > 0 && inside(&x[lo - 1]) {
+            lo -= 1;
         }
-        out
+        let mut hi = centre;
+        while hi + 1 < x.len() && inside(&x[hi + 1]) {
+            hi += 1;
+        }
+        (lo..=hi)
+            .map(|i| {
+                let l = self.pose.to_local(&x[i]);
+                (i, [l.x, l.y, l.z])
+            })
+            .collect()
     }
 }

@@ -447,20 +447,32 @@ impl World {
                 }
                 let p = rope.x[i];
                 let inside = self.table.over(&p);
-                if inside && p.z > -self.table.thickness {
-                    // Out through the nearer face: the top, or the underside for rope that
-                    // swung under the table.
-                    if p.z > -0.5 * self.table.thickness {
-                        if p.z < r {
-                            self.table_push[i] += r - p.z;
+                let thick = self.table.thickness;
+                if inside && p.z < r && p.z > -thick - r {
+                    // Inside the slab (or its skin): leave by the face the particle came
+                    // through at the start of the substep, never by a jump through the slab.
+                    let q = rope.x_prev[i];
+                    if q.z >= -0.5 * thick && self.table.over(&q) || q.z >= r * 0.5 {
+                        self.table_push[i] += r - p.z;
+                        rope.x[i].z = r;
+                    } else if q.z <= -thick {
+                        rope.x[i].z = -thick - r;
+                    } else {
+                        // Came in through a side: back out horizontally past that side.
+                        let t = &self.table;
+                        if q.x < t.min_x {
+                            rope.x[i].x = t.min_x - r;
+                        } else if q.x > t.max_x {
+                            rope.x[i].x = t.max_x + r;
+                        } else if q.y < t.min_y {
+                            rope.x[i].y = t.min_y - r;
+                        } else if q.y > t.max_y {
+                            rope.x[i].y = t.max_y + r;
+                        } else {
                             rope.x[i].z = r;
                         }
-                    } else {
-                        rope.x[i].z = -self.table.thickness - r;
                     }
-                } else if inside && p.z > -self.table.thickness - r {
-                    rope.x[i].z = -self.table.thickness - r;
-                } else {
+                } else if !inside {
                     let q = self.table.closest(&p);
                     let diff = p - q;
                     let dist = diff.norm();
@@ -513,7 +525,7 @@ impl World {
 
     /// A rope pulled taut (against the pinned end, or a knot pulled too hard) cannot stretch:
     /// it slips out of the fingers. Model that by opening the hand when any segment is more
-    /// than 3 % long with the hand closed; the arm's program then sees the rope dropped.
+    /// than 1 % long with the hand closed; the arm's program then sees the rope dropped.
     fn slip_if_taut(&mut self) {
         if !self.gripper.closed {
             return;
@@ -523,7 +535,7 @@ impl World {
             .rope
             .x
             .windows(2)
-            .any(|e| (e[1] - e[0]).norm() > 1.03 * l);
+            .any(|e| (e[1] - e[0]).norm() > 1.01 * l);
         if taut {
             self.stats.slips += 1;
             self.open_gripper();
