@@ -10,7 +10,10 @@ use std::path::PathBuf;
 fn real_photos(c: &mut Criterion) {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real-rope");
     if !dir.join("img0.jpg").exists() {
-        eprintln!("notice: {} absent; real-photo benchmarks skipped", dir.display());
+        eprintln!(
+            "notice: {} absent; real-photo benchmarks skipped",
+            dir.display()
+        );
         return;
     }
     let mut g = c.benchmark_group("trace_real");

@@ -13,7 +13,10 @@ fn folder() -> Option<PathBuf> {
     if dir.join("img0.jpg").exists() {
         Some(dir)
     } else if std::env::var_os("CI").is_some() {
-        panic!("CI is set but the real photos are missing at {}", dir.display());
+        panic!(
+            "CI is set but the real photos are missing at {}",
+            dir.display()
+        );
     } else {
         eprintln!("notice: {} absent; real-photo tests skipped", dir.display());
         None
@@ -35,14 +38,21 @@ fn vision_real_photos_are_traced_end_to_end_with_high_coverage() {
         let start = t.pixel_path[0];
         let (w, h) = (img.width() as f64 - 1.0, img.height() as f64 - 1.0);
         let on_border = start.x < 1.0 || start.y < 1.0 || start.x > w - 1.0 || start.y > h - 1.0;
-        assert!(on_border, "img{n}: standing end {start:?} is not on the border");
+        assert!(
+            on_border,
+            "img{n}: standing end {start:?} is not on the border"
+        );
         let (dice, width) = coverage_dice(&mask, &t.pixel_path);
         report.push(format!(
             "img{n}: dice {dice:.4} width {width:.1} px crossings {} {}",
             t.graph.crossings.len(),
             t.graph.gauss_code()
         ));
-        assert!(dice >= 0.94, "img{n}: DICE {dice:.4} < 0.94\n{}", report.join("\n"));
+        assert!(
+            dice >= 0.94,
+            "img{n}: DICE {dice:.4} < 0.94\n{}",
+            report.join("\n")
+        );
         total += dice;
     }
     let mean = total / PHOTOS.len() as f64;
@@ -54,12 +64,26 @@ fn vision_real_photos_are_traced_end_to_end_with_high_coverage() {
 fn vision_real_photos_have_the_crossings_where_they_are() {
     let Some(dir) = folder() else { return };
     // Crossing counts read off the masks by eye: the loops and overlaps of each photo.
-    let expected = [(0, 1), (7, 2), (12, 2), (17, 1), (25, 3), (38, 1), (52, 2), (65, 1)];
+    let expected = [
+        (0, 1),
+        (7, 2),
+        (12, 2),
+        (17, 1),
+        (25, 3),
+        (38, 1),
+        (52, 2),
+        (65, 1),
+    ];
     for (n, k) in expected {
         let img = vision::load_image(&dir.join(format!("img{n}.jpg"))).unwrap();
         let cal = Calibration::from_camera(&Camera::overhead(img.width(), img.height(), 0.9));
         let t = vision::trace(&img, None, &cal).unwrap();
-        assert_eq!(t.graph.crossings.len(), k, "img{n}: {}", t.graph.gauss_code());
+        assert_eq!(
+            t.graph.crossings.len(),
+            k,
+            "img{n}: {}",
+            t.graph.gauss_code()
+        );
         assert_eq!(t.graph.segment_count(), 2 * k + 1);
     }
 }

@@ -3,9 +3,10 @@
 //! `Result<(), CliError>`; `main` prints the error and sets the exit code.
 
 mod graph;
-mod trace;
 mod render;
 mod sim_bench;
+mod trace;
+mod vision_bench;
 
 use clap::{Parser, Subcommand};
 
@@ -23,6 +24,8 @@ pub enum Command {
     Graph(graph::GraphArgs),
     /// Trace the rope in a camera image: knot graph, contours, over/under (paper §4.2).
     Trace(trace::TraceArgs),
+    /// Benchmark vision on rendered images against their ground truth.
+    VisionBench(vision_bench::VisionBenchArgs),
     /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
     Render(render::RenderArgs),
     /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
@@ -57,6 +60,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Some(Command::Graph(a)) => graph::run(a),
         Some(Command::Trace(a)) => trace::run(a),
+        Some(Command::VisionBench(a)) => vision_bench::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::SimBench(a)) => sim_bench::run(a),
         None => {

@@ -118,7 +118,8 @@ pub fn blobs_off_path(blobs: &Blobs, path: &[P2], _factor: usize) -> Vec<P2> {
 
 /// The real-photo coverage metric: the centreline drawn as a polyline of width
 /// (mask area ÷ centreline length), with round joins and caps, compared with the mask by
-/// DICE = 2|A∩B| / (|A| + |B|). Returns (dice, width used).
+/// DICE = 2|A∩B| / (|A| + |B|). Returns (dice, width used). Path in camera pixel
+/// coordinates (pixel (x, y) covers [x, x + 1) × [y, y + 1)).
 pub fn coverage_dice(mask: &GrayImage, path: &[P2]) -> (f64, f64) {
     let (w, h) = (mask.width() as usize, mask.height() as usize);
     let m = mask.as_raw();
@@ -134,13 +135,13 @@ pub fn coverage_dice(mask: &GrayImage, path: &[P2]) -> (f64, f64) {
         let (a, b) = (s[0], s[1]);
         let ab = b - a;
         let l2 = ab.norm_squared();
-        let x0 = (a.x.min(b.x) - r).floor().max(0.0) as usize;
+        let x0 = (a.x.min(b.x) - r - 1.0).floor().max(0.0) as usize;
         let x1 = ((a.x.max(b.x) + r).ceil() as usize).min(w.saturating_sub(1));
-        let y0 = (a.y.min(b.y) - r).floor().max(0.0) as usize;
+        let y0 = (a.y.min(b.y) - r - 1.0).floor().max(0.0) as usize;
         let y1 = ((a.y.max(b.y) + r).ceil() as usize).min(h.saturating_sub(1));
         for y in y0..=y1 {
             for x in x0..=x1 {
-                let p = P2::new(x as f64, y as f64);
+                let p = P2::new(x as f64 + 0.5, y as f64 + 0.5);
                 let t = if l2 > 0.0 {
                     ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
                 } else {

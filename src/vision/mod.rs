@@ -8,6 +8,7 @@
 //! when there is one and from the intensity image otherwise, and attaches each segment's pixel
 //! contour. Nothing here panics on bad input; every failure is a `VisionError`.
 
+pub mod bench;
 pub mod border;
 pub mod calibration;
 pub mod metrics;
@@ -276,8 +277,10 @@ fn build(
     };
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
         let (s1, s2) = (r.first_arc_length * scale, r.second_arc_length * scale);
-        let f1 = |t: f64| pp.at(s1 + t);
-        let f2 = |t: f64| pp.at(s2 + t);
+        // Back to pixel-centre coordinates for sampling the images.
+        let half = V2::new(0.5, 0.5);
+        let f1 = |t: f64| pp.at(s1 + t) - half;
+        let f2 = |t: f64| pp.at(s2 + t) - half;
         let dirs = (dir_px(s1), dir_px(s2));
         if let Some(d) = depth
             && let Some(first) = over_under::first_over_by_depth(d, width, &f1, &f2, dirs)

@@ -48,7 +48,8 @@ fn put(img: &mut RgbImage, x: i64, y: i64, c: [u8; 3]) {
 
 fn disc(img: &mut RgbImage, p: P2, r: f64, c: [u8; 3]) {
     let ri = r.ceil() as i64;
-    let (cx, cy) = (p.x.round() as i64, p.y.round() as i64);
+    // Camera pixel coordinates: pixel x covers [x, x + 1).
+    let (cx, cy) = (p.x.floor() as i64, p.y.floor() as i64);
     for dy in -ri..=ri {
         for dx in -ri..=ri {
             if ((dx * dx + dy * dy) as f64) <= r * r {

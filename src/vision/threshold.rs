@@ -31,12 +31,24 @@ impl Channel {
         let background = border_median(image);
         let raw = image.as_raw();
         let mut data = vec![0u8; w * h];
-        let [br, bg, bb] = background.map(|c| c as i16);
+        // The colour difference from the background, split along the background's own colour
+        // direction (a pure brightening or darkening: shadows, uneven light) and across it (a
+        // different hue). Brightness changes count 0.3: a shadow on the table is not rope.
+        let b = background.map(|c| c as f32);
+        let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+        let u = if bn < 24.0 {
+            [0.577_35f32; 3]
+        } else {
+            [b[0] / bn, b[1] / bn, b[2] / bn]
+        };
         for (d, px) in data.iter_mut().zip(raw.chunks_exact(3)) {
-            let dr = (px[0] as i16 - br).abs();
-            let dg = (px[1] as i16 - bg).abs();
-            let db = (px[2] as i16 - bb).abs();
-            *d = dr.max(dg).max(db) as u8;
+            let dr = px[0] as f32 - b[0];
+            let dg = px[1] as f32 - b[1];
+            let db = px[2] as f32 - b[2];
+            let along = dr * u[0] + dg * u[1] + db * u[2];
+            let (pr, pg, pb) = (dr - along * u[0], dg - along * u[1], db - along * u[2]);
+            let across = (pr * pr + pg * pg + pb * pb).sqrt();
+            *d = (across + 0.3 * along.abs()).min(255.0) as u8;
         }
         // Otsu on every other pixel of every other row: a quarter of the work, the same level.
         let mut hist = [0u32; 256];
@@ -45,7 +57,26 @@ impl Channel {
                 hist[data[y * w + x] as usize] += 1;
             }
         }
-        let threshold = otsu(&hist) as f32 + 0.5;
+        // Otsu alone fails when the rope is thin (1 % of the image) on a textured, noisy table:
+        // the split then falls inside the background's spread. So the threshold is never below
+        // a noise gate: the background median plus six times its upper quartile spread (the
+        // rope covers far less than a quarter of the image).
+        let gate = {
+            let total: u32 = hist.iter().sum();
+            let pct = |q: f64| {
+                let mut acc = 0u32;
+                for (v, &k) in hist.iter().enumerate() {
+                    acc += k;
+                    if acc as f64 >= q * total as f64 {
+                        return v as f32;
+                    }
+                }
+                255.0
+            };
+            let (p50, p75) = (pct(0.5), pct(0.75));
+            p50 + 6.0 * (p75 - p50).max(1.0)
+        };
+        let threshold = (otsu(&hist) as f32 + 0.5).max(gate.min(200.0));
         Channel {
             width: w,
             height: h,
@@ -194,7 +225,7 @@ mod tests {
         img.put_pixel(10, 5, image::Rgb([220, 100, 140]));
         let c = Channel::new(&img);
         assert_eq!(c.background, [20, 30, 40]);
-        assert_eq!(c.at(10, 5), 200.0);
+        assert!(c.at(10, 5) > 100.0, "{}", c.at(10, 5));
         assert!(c.inside_px(10, 5) && !c.inside_px(3, 3));
     }
 }

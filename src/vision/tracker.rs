@@ -216,9 +216,12 @@ impl<'a> Tracker<'a> {
                 }
                 Event::Limit => return Some(self.finish(path, Stop::Lost(last), blobs)),
                 Event::Blob => {
-                    let d0 = self.direction(&path, 0.6 * self.w).unwrap_or(sec.d);
+                    // The incoming direction from before the blob began to pull the edges.
+                    let d0 = self
+                        .direction_between(&path, 0.4 * self.w, 2.0 * self.w)
+                        .unwrap_or(sec.d);
                     let kappa = self.curvature(&path);
-                    match self.exit(last, d0, kappa) {
+                    match self.exit(last, d0, kappa, &path) {
                         Exit::Continue(s) => {
                             let m = s.mid();
                             hermite(&mut path, last, d0, m, s.d);
@@ -243,6 +246,7 @@ impl<'a> Tracker<'a> {
     }
 
     fn finish(&self, path: Vec<P2>, stop: Stop, blobs: Vec<(P2, P2)>) -> Track {
+        let path = smooth(&remove_small_loops(path, 4.0 * self.w));
         let mut ws = self.widths.clone();
         let width = if ws.is_empty() {
             self.w
@@ -293,7 +297,9 @@ impl<'a> Tracker<'a> {
             if !self.ch.contains(m2) {
                 return Event::Border;
             }
-            if (m2 - last_emit).norm() >= 0.7 {
+            // Only forward progress makes a midpoint: a midline that steps back would cross
+            // itself in the graph.
+            if (m2 - last_emit).dot(&sec.d) >= 0.6 {
                 // A midpoint counts once the section is about perpendicular to the rope.
                 let skew = (sec.r - sec.l).dot(&sec.d).abs();
                 if skew < 1.5 {
@@ -329,6 +335,28 @@ impl<'a> Tracker<'a> {
         None
     }
 
+    /// Direction of the midline from `far` to `near` pixels of arc before its end.
+    fn direction_between(&self, path: &[P2], near: f64, far: f64) -> Option<V2> {
+        let n = path.len();
+        if n < 2 {
+            return None;
+        }
+        let (mut acc, mut a, mut b) = (0.0, None, None);
+        for k in (0..n - 1).rev() {
+            acc += (path[k + 1] - path[k]).norm();
+            if b.is_none() && acc >= near {
+                b = Some(path[k]);
+            }
+            if acc >= far {
+                a = Some(path[k]);
+                break;
+            }
+        }
+        let a = a.unwrap_or(path[0]);
+        let d = b? - a;
+        (d.norm() > 1e-9).then(|| d / d.norm())
+    }
+
     /// Mean curvature (rad/px, counterclockwise in image axes positive) over the last two
     /// rope widths, clamped so a prediction never bends tighter than the rope can.
     fn curvature(&self, path: &[P2]) -> f64 {
@@ -361,7 +389,7 @@ impl<'a> Tracker<'a> {
     }
 
     /// Looks past a blob for the continuation.
-    fn exit(&self, m0: P2, d0: V2, kappa: f64) -> Exit {
+    fn exit(&self, m0: P2, d0: V2, kappa: f64, path: &[P2]) -> Exit {
         let w = self.w;
         let th = self.ch.threshold;
         let window = 80f64.to_radians();
@@ -369,7 +397,9 @@ impl<'a> Tracker<'a> {
         let r_max = 14.0 * w + 4.0;
         let mut saw_rope = false;
         while r <= r_max {
-            let pred = kappa * r * 0.5;
+            // The chord of a constant-curvature arc turns by half the arc's turn; never
+            // predict more than 35°, whatever the curvature estimate.
+            let pred = (kappa * r * 0.5).clamp(-0.6, 0.6);
             let centre = rot(d0, pred);
             let da = (0.7 / r).min(0.05);
             let k = (window / da).ceil() as i32;
@@ -401,7 +431,8 @@ impl<'a> Tracker<'a> {
                 };
             }
             saw_rope = true;
-            // The run nearest the predicted direction.
+            // The run nearest the predicted direction: while it is still merged with another
+            // strand, the blob has not been passed yet.
             let dist = |&(a, b): &(i32, i32)| {
                 if a <= 0 && b >= 0 {
                     0
@@ -409,20 +440,42 @@ impl<'a> Tracker<'a> {
                     a.abs().min(b.abs())
                 }
             };
-            if let Some(&(a, b)) = runs.iter().min_by_key(|run| dist(run)) {
-                let arc = (b - a + 1) as f64 * da * r;
-                let clear = a > -k && b < k;
-                if clear && arc <= 1.6 * w + 1.0 && dist(&(a, b)) as f64 * da <= 50f64.to_radians()
-                {
+            let clean = |&(a, b): &(i32, i32)| {
+                a > -k && b < k && (b - a + 1) as f64 * da * r <= 1.6 * w + 1.0
+            };
+            let Some(nearest) = runs.iter().min_by_key(|run| dist(run)) else {
+                r += 0.5 * w.max(2.0);
+                continue;
+            };
+            if clean(nearest) {
+                // Every clean strand here is a candidate; the continuation is the one joined to
+                // the incoming rope with the least bending (mBEST's criterion).
+                let mut best: Option<(f64, Section)> = None;
+                for run in runs.iter().filter(|run| clean(run)) {
+                    let (a, b) = *run;
                     let mid = (a + b) as f64 * 0.5 * da;
-                    let p = m0 + rot(centre, mid) * r;
                     let chord = rot(centre, mid);
-                    if let Some(s) = self.acquire(p, chord, 35f64.to_radians(), 1.5 * w + 2.0) {
-                        let sw = s.width();
-                        if (0.6 * w..1.4 * w + 1.0).contains(&sw) && s.d.dot(&chord) > 0.0 {
-                            return Exit::Continue(s);
-                        }
+                    if chord.dot(&d0) < 0.2 {
+                        continue;
                     }
+                    let p = m0 + chord * r;
+                    let Some(s) = self.acquire(p, chord, 35f64.to_radians(), 1.5 * w + 2.0) else {
+                        continue;
+                    };
+                    let sw = s.width();
+                    if !(0.6 * w..1.4 * w + 1.0).contains(&sw)
+                        || s.d.dot(&chord) <= 0.0
+                        || retraces(path, s.mid(), s.d, 0.8 * w)
+                    {
+                        continue;
+                    }
+                    let e = bending(m0, d0, s.mid(), s.d);
+                    if best.as_ref().is_none_or(|b| e < b.0) {
+                        best = Some((e, s));
+                    }
+                }
+                if let Some((_, s)) = best {
+                    return Exit::Continue(s);
                 }
             }
             r += 0.5 * w.max(2.0);
@@ -516,4 +569,90 @@ fn hermite(path: &mut Vec<P2>, a: P2, da: V2, b: P2, db: V2) {
             a.coords * h00 + ta * h10 + b.coords * h01 + tb * h11,
         ));
     }
+}
+
+/// Cuts out loops shorter than `max_len` pixels: a rope cannot cross itself within a few
+/// widths of arc, so such a loop is a tracking wobble, not a crossing.
+fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
+    let mut out: Vec<P2> = Vec::with_capacity(path.len());
+    for p in path {
+        out.push(p);
+        let n = out.len();
+        if n < 4 {
+            continue;
+        }
+        let (a, b) = (out[n - 2], out[n - 1]);
+        let mut acc = 0.0;
+        let mut k = n - 2;
+        while k >= 2 {
+            acc += (out[k] - out[k - 1]).norm();
+            if acc > max_len {
+                break;
+            }
+            let (c, d) = (out[k - 2], out[k - 1]);
+            if let Some((_, t)) = crate::geometry::segment_intersection(&c, &d, &a, &b) {
+                let q = a + (b - a) * t;
+                out.truncate(k - 1);
+                out.push(q);
+                out.push(b);
+                break;
+            }
+            k -= 1;
+        }
+    }
+    out
+}
+
+/// A light [1 2 1]/4 smoothing, twice, ends fixed: averages the sub-pixel noise of the edges.
+fn smooth(path: &[P2]) -> Vec<P2> {
+    let mut a = path.to_vec();
+    for _ in 0..2 {
+        if a.len() < 3 {
+            break;
+        }
+        let b = a.clone();
+        for i in 1..a.len() - 1 {
+            a[i] = P2::from((b[i - 1].coords + b[i].coords * 2.0 + b[i + 1].coords) * 0.25);
+        }
+    }
+    a
+}
+
+/// Whether continuing at `p` in direction `d` would run back along rope already traced.
+fn retraces(path: &[P2], p: P2, d: V2, within: f64) -> bool {
+    let w2 = within * within;
+    path.windows(2).any(|s| {
+        let q = s[1];
+        (q - p).norm_squared() < w2 && {
+            let t = s[1] - s[0];
+            t.norm() > 1e-9 && t.dot(&d) / t.norm() < -0.3
+        }
+    })
+}
+
+/// Bending of the cubic Hermite joining (a, da) to (b, db): the sum of squared turning angles
+/// along it, including the turns into and out of it. Scale-free, so candidates at the same
+/// distance compare fairly.
+fn bending(a: P2, da: V2, b: P2, db: V2) -> f64 {
+    let mut pts = vec![a];
+    hermite(&mut pts, a, da, b, db);
+    let step = (pts.len() / 8).max(1);
+    let mut sample: Vec<P2> = pts.iter().step_by(step).copied().collect();
+    if sample.last() != pts.last() {
+        sample.push(b);
+    }
+    let mut dirs = vec![da];
+    for w in sample.windows(2) {
+        let v = w[1] - w[0];
+        if v.norm() > 1e-9 {
+            dirs.push(v / v.norm());
+        }
+    }
+    dirs.push(db);
+    dirs.windows(2)
+        .map(|w| {
+            let t = (w[0].x * w[1].y - w[0].y * w[1].x).atan2(w[0].dot(&w[1]));
+            t * t
+        })
+        .sum()
 }

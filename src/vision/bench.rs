@@ -1,0 +1,407 @@
+//! The rendered benchmark of `knotwork vision-bench`: random ropes lying on the table with
+//! 0–8 crossings, every rope preset, noise and lighting varied, rendered by the simulated
+//! camera, traced, and compared with the ground truth.
+//!
+//! The ropes are drawn as smooth random curves (a heading driven by a slowly varying
+//! curvature, steered away from the image edges) that enter from outside the image, so the
+//! standing end trails out of view as in the paper; the over strand at each crossing is lifted
+//! by one diameter with a smooth bump, as a rope resting on another. Curves are rejected when
+//! the truth would be ambiguous to any camera: crossings flatter than 25°, crossings closer than
+//! four diameters, or strands touching without crossing.
+
+use super::{Calibration, trace};
+use crate::camera::Camera;
+use crate::geometry::{P2, P3, segment_intersection};
+use crate::knot::KnotGraph;
+use crate::sim::{PRESET_NAMES, RenderOptions, Renderer, RopeSpec};
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// One rendered test image with its truth.
+pub struct Sample {
+    pub rgb: image::RgbImage,
+    pub depth: super::DepthMap,
+    pub truth: KnotGraph,
+    /// The true centreline projected to pixels.
+    pub truth_pixels: Vec<P2>,
+    pub camera: Camera,
+    pub preset: String,
+}
+
+/// The benchmark's numbers (JSON keys of `knotwork vision-bench --json`).
+#[derive(Clone, Debug, Serialize)]
+pub struct VisionBenchReport {
+    pub images: usize,
+    pub seed: u64,
+    pub gauss_exact_rate: f64,
+    pub crossing_count_accuracy: f64,
+    pub over_under_accuracy: f64,
+    pub contour_rms_px: f64,
+    pub ms_median: f64,
+    pub ms_p95: f64,
+    /// Images whose trace returned an error.
+    pub errors: usize,
+    /// Mean number of crossings per image.
+    pub mean_crossings: f64,
+}
+
+/// A random smooth rope path in the table plane entering from outside the camera's view.
+fn random_path(rng: &mut ChaCha8Rng, cam: &Camera, diameter: f64, loops: f64) -> Vec<P2> {
+    let hx = cam.width as f64 / 2.0 * cam.metres_per_pixel();
+    let hy = cam.height as f64 / 2.0 * cam.metres_per_pixel();
+    let side = rng.random_range(0..4);
+    let t: f64 = rng.random_range(-0.6..0.6);
+    let (mut p, mut heading) = match side {
+        0 => (P2::new(-hx - 0.03, t * hy), 0.0),
+        1 => (P2::new(hx + 0.03, t * hy), std::f64::consts::PI),
+        2 => (P2::new(t * hx, -hy - 0.03), std::f64::consts::FRAC_PI_2),
+        _ => (P2::new(t * hx, hy + 0.03), -std::f64::consts::FRAC_PI_2),
+    };
+    heading += rng.random_range(-0.4..0.4);
+    let ds = 0.002;
+    let length = rng.random_range(0.7..1.1) * (1.0 + 0.15 * loops);
+    let n = (length / ds) as usize;
+    let kmax = 1.0 / (3.0 * diameter).max(0.025);
+    let mut kappa = 0.0f64;
+    let mut target = 0.0f64;
+    let mut pts = Vec::with_capacity(n);
+    let margin = 0.04;
+    for i in 0..n {
+        pts.push(p);
+        if i % 40 == 0 {
+            let amp = 6.0 + 5.0 * loops;
+            target = rng.random_range(-amp..amp);
+        }
+        kappa += (target - kappa) * 0.05;
+        let mut k = kappa;
+        // Steer back toward the centre when near (or outside) the edge of the view.
+        let inside = i as f64 * ds > 0.06;
+        if inside && (p.x.abs() > hx - margin || p.y.abs() > hy - margin) {
+            let to_c = (-p.coords).normalize();
+            let dir = crate::geometry::unit(heading);
+            let turn = crate::geometry::cross2(&dir, &to_c);
+            k = 25.0 * turn.signum().max(if turn == 0.0 { 1.0 } else { -1.0 });
+        }
+        heading += k.clamp(-kmax.max(25.0), kmax.max(25.0)) * ds;
+        p += crate::geometry::unit(heading) * ds;
+    }
+    pts
+}
+
+/// Checks the path is unambiguous and returns its crossings as (i, j, point, sin angle).
+fn check_path(pts: &[P2], diameter: f64, hx: f64, hy: f64) -> Option<Vec<(usize, usize, P2)>> {
+    let n = pts.len();
+    let ds = 0.002;
+    let end = pts[n - 1];
+    if end.x.abs() > hx - 0.03 || end.y.abs() > hy - 0.03 {
+        return None;
+    }
+    // Once inside the view the rope must stay inside it.
+    let first_in = pts
+        .iter()
+        .position(|p| p.x.abs() < hx - 0.01 && p.y.abs() < hy - 0.01)?;
+    if pts[first_in..]
+        .iter()
+        .any(|p| p.x.abs() > hx - 0.01 || p.y.abs() > hy - 0.01)
+    {
+        return None;
+    }
+    // A uniform grid of cells a few diameters wide: each point is compared only with the
+    // points of its own and neighbouring cells.
+    let cell = (4.0 * diameter).max(0.01);
+    let key = |p: &P2| {
+        (
+            ((p.x + hx + 0.1) / cell) as i64,
+            ((p.y + hy + 0.1) / cell) as i64,
+        )
+    };
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for (i, p) in pts.iter().enumerate() {
+        grid.entry(key(p)).or_default().push(i);
+    }
+    let neighbours = |p: &P2| {
+        let (cx, cy) = key(p);
+        let mut v = Vec::new();
+        for dy in -1..=1 {
+            for dx in -1..=1 {
+                if let Some(c) = grid.get(&(cx + dx, cy + dy)) {
+                    v.extend_from_slice(c);
+                }
+            }
+        }
+        v
+    };
+    let mut crossings = Vec::new();
+    for i in 0..n - 1 {
+        for j in neighbours(&pts[i]) {
+            if j < i + 2 || j + 1 >= n {
+                continue;
+            }
+            if let Some((s, _)) = segment_intersection(&pts[i], &pts[i + 1], &pts[j], &pts[j + 1]) {
+                let a = (pts[i + 1] - pts[i]).normalize();
+                let b = (pts[j + 1] - pts[j]).normalize();
+                if crate::geometry::cross2(&a, &b).abs() < 25f64.to_radians().sin() {
+                    return None;
+                }
+                crossings.push((i, j, pts[i] + (pts[i + 1] - pts[i]) * s));
+            }
+        }
+        if crossings.len() > 10 {
+            return None;
+        }
+    }
+    for (k, c) in crossings.iter().enumerate() {
+        for d in &crossings[k + 1..] {
+            if (c.2 - d.2).norm() < 4.0 * diameter {
+                return None;
+            }
+        }
+    }
+    // No touching without crossing, and the free end clear of other strands.
+    let near = |p: P2| crossings.iter().any(|c| (c.2 - p).norm() < 3.5 * diameter);
+    let gap = (3.0 * diameter / ds) as usize + 2;
+    for i in (0..n).step_by(2) {
+        if near(pts[i]) {
+            continue;
+        }
+        for j in neighbours(&pts[i]) {
+            if j < i + gap || near(pts[j]) {
+                continue;
+            }
+            let lim = if j + 3 >= n {
+                3.0 * diameter
+            } else {
+                1.8 * diameter
+            };
+            if (pts[i] - pts[j]).norm() < lim {
+                return None;
+            }
+        }
+    }
+    Some(crossings)
+}
+
+/// Makes one sample aiming at `target` crossings (0–8); `None` after too many rejections.
+pub fn make_sample(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<Sample> {
+    let cam = Camera::default();
+    let preset = PRESET_NAMES[index % PRESET_NAMES.len()];
+    let spec = RopeSpec::preset(preset).ok()?;
+    let d = spec.diameter;
+    let (hx, hy) = (
+        cam.width as f64 / 2.0 * cam.metres_per_pixel(),
+        cam.height as f64 / 2.0 * cam.metres_per_pixel(),
+    );
+    let mut best: Option<(Vec<P2>, Vec<(usize, usize, P2)>)> = None;
+    for _attempt in 0..60 {
+        let path = random_path(rng, &cam, d, target as f64);
+        let Some(cr) = check_path(&path, d, hx, hy) else {
+            continue;
+        };
+        let better = best
+            .as_ref()
+            .is_none_or(|b| cr.len().abs_diff(target) < b.1.len().abs_diff(target));
+        if better {
+            let hit = cr.len() == target;
+            best = Some((path, cr));
+            if hit {
+                break;
+            }
+        }
+    }
+    let (path, crossings) = best?;
+    // Heights: resting on the table, lifted by a diameter over each crossing's over strand.
+    let r = d / 2.0;
+    let mut z = vec![r; path.len()];
+    let ds = 0.002;
+    let half = (2.5 * d / ds).ceil() as i64;
+    for &(i, j, _) in &crossings {
+        let over = if rng.random_bool(0.5) { i } else { j };
+        for k in -half..=half {
+            let idx = over as i64 + k;
+            if idx < 0 || idx >= path.len() as i64 {
+                continue;
+            }
+            let x = k as f64 / half as f64 * std::f64::consts::FRAC_PI_2;
+            let bump = d * x.cos().powi(2);
+            let zi = &mut z[idx as usize];
+            *zi = zi.max(r + bump);
+        }
+    }
+    let centre: Vec<P3> = path
+        .iter()
+        .zip(&z)
+        .map(|(p, &z)| P3::new(p.x, p.y, z))
+        .collect();
+    let truth = KnotGraph::from_centerline(&centre).ok()?;
+    let options = RenderOptions {
+        noise_sigma: rng.random_range(0.0..8.0),
+        lighting_gradient: rng.random_range(0.0..0.45),
+        gradient_angle: rng.random_range(0.0..std::f64::consts::TAU),
+        table_texture: rng.random_bool(0.7),
+        shadows: true,
+        blur: rng.random_bool(0.5),
+        draw_gripper: false,
+        seed: rng.random(),
+        ..RenderOptions::default()
+    };
+    let renderer = Renderer::new(cam.clone(), options);
+    let frame = renderer.render_rope(&centre, d, spec.colour);
+    let truth_pixels = centre.iter().filter_map(|p| cam.project(p)).collect();
+    let depth = super::DepthMap {
+        width: frame.width() as usize,
+        height: frame.height() as usize,
+        data: frame.depth.clone(),
+    };
+    Some(Sample {
+        rgb: frame.rgb,
+        depth,
+        truth,
+        truth_pixels,
+        camera: cam,
+        preset: preset.to_string(),
+    })
+}
+
+/// Distance from a point to a polyline.
+fn dist_to_polyline(p: P2, line: &[P2]) -> f64 {
+    let mut best = f64::INFINITY;
+    for w in line.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        let t = if l2 > 0.0 {
+            ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        best = best.min((p - (a + ab * t)).norm_squared());
+    }
+    best.sqrt()
+}
+
+/// Per-image outcome.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub gauss_exact: bool,
+    pub count_ok: bool,
+    pub over_under: (usize, usize),
+    pub sq_err: f64,
+    pub points: usize,
+    pub ms: f64,
+    pub error: Option<String>,
+}
+
+/// Traces one sample and scores it. `use_depth` decides over/under from depth.
+pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
+    let cal = Calibration::from_camera(&sample.camera);
+    let res = trace(&sample.rgb, use_depth.then_some(&sample.depth), &cal);
+    let (traced, error) = match res {
+        Ok(t) => (Some(t), None),
+        Err(super::VisionError::TrackingLost { partial, u, v }) => (
+            partial.map(|b| *b),
+            Some(format!("lost at ({u:.0}, {v:.0})")),
+        ),
+        Err(e) => (None, Some(e.to_string())),
+    };
+    let Some(t) = traced else {
+        return Outcome {
+            gauss_exact: false,
+            count_ok: false,
+            over_under: (0, sample.truth.crossings.len()),
+            sq_err: 0.0,
+            points: 0,
+            ms: 0.0,
+            error,
+        };
+    };
+    let gauss_exact = error.is_none() && t.graph.gauss_code() == sample.truth.gauss_code();
+    let count_ok = t.graph.crossings.len() == sample.truth.crossings.len();
+    // Over/under: each true crossing matched to the nearest traced one within 3 rope widths.
+    let mut ok = 0;
+    for c in &sample.truth.crossings {
+        let pc = cal.to_pixel(c.at);
+        let near = t
+            .graph
+            .crossings
+            .iter()
+            .map(|k| ((cal.to_pixel(k.at) - pc).norm(), k))
+            .min_by(|a, b| a.0.total_cmp(&b.0));
+        if let Some((dist, k)) = near
+            && dist < 3.0 * t.width_px.max(3.0)
+            && (k.over_arc_length < k.under_arc_length) == (c.over_arc_length < c.under_arc_length)
+        {
+            ok += 1;
+        }
+    }
+    let mut sq = 0.0;
+    for p in &t.pixel_path {
+        let d = dist_to_polyline(*p, &sample.truth_pixels);
+        sq += d * d;
+    }
+    Outcome {
+        gauss_exact,
+        count_ok,
+        over_under: (ok, sample.truth.crossings.len()),
+        sq_err: sq,
+        points: t.pixel_path.len(),
+        ms: t.ms,
+        error,
+    }
+}
+
+/// Runs the benchmark over `images` samples from `seed`.
+pub fn run(images: usize, seed: u64, use_depth: bool) -> VisionBenchReport {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let mut outs = Vec::with_capacity(images);
+    let mut crossings = 0usize;
+    for i in 0..images {
+        let Some(s) = make_sample(&mut rng, i, i % 9) else {
+            continue;
+        };
+        crossings += s.truth.crossings.len();
+        outs.push(score(&s, use_depth));
+    }
+    summarise(&outs, seed, crossings)
+}
+
+/// The report of a set of outcomes.
+pub fn summarise(outs: &[Outcome], seed: u64, crossings: usize) -> VisionBenchReport {
+    let n = outs.len().max(1) as f64;
+    let frac = |f: &dyn Fn(&Outcome) -> bool| outs.iter().filter(|o| f(o)).count() as f64 / n;
+    let (ou_ok, ou_n) = outs
+        .iter()
+        .fold((0, 0), |a, o| (a.0 + o.over_under.0, a.1 + o.over_under.1));
+    let (sq, pts) = outs
+        .iter()
+        .fold((0.0, 0), |a, o| (a.0 + o.sq_err, a.1 + o.points));
+    let mut ms: Vec<f64> = outs.iter().filter(|o| o.points > 0).map(|o| o.ms).collect();
+    ms.sort_by(|a, b| a.total_cmp(b));
+    let pct = |q: f64| {
+        if ms.is_empty() {
+            0.0
+        } else {
+            ms[((ms.len() - 1) as f64 * q).round() as usize]
+        }
+    };
+    VisionBenchReport {
+        images: outs.len(),
+        seed,
+        gauss_exact_rate: frac(&|o| o.gauss_exact),
+        crossing_count_accuracy: frac(&|o| o.count_ok),
+        over_under_accuracy: if ou_n == 0 {
+            1.0
+        } else {
+            ou_ok as f64 / ou_n as f64
+        },
+        contour_rms_px: if pts == 0 {
+            0.0
+        } else {
+            (sq / pts as f64).sqrt()
+        },
+        ms_median: pct(0.5),
+        ms_p95: pct(0.95),
+        errors: outs.iter().filter(|o| o.error.is_some()).count(),
+        mean_crossings: crossings as f64 / n,
+    }
+}
