@@ -189,15 +189,10 @@ pub fn trace(
             p.x, p.y
         ));
     }
-    let traced = build(
-        &ch,
-        depth,
-        calib,
-        track.path.clone(),
-        track.width,
-        warnings,
-        t0,
-    )?;
+    // The tracker works with pixel centres at integer coordinates; the camera's pixel u
+    // covers [u, u + 1), so its centre is at u + 0.5.
+    let path: Vec<P2> = track.path.iter().map(|p| p + V2::new(0.5, 0.5)).collect();
+    let traced = build(&ch, depth, calib, path, track.width, warnings, t0)?;
     match track.stop {
         Stop::Lost(p) => Err(VisionError::TrackingLost {
             u: p.x,

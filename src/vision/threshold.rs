@@ -175,7 +175,10 @@ fn border_median(image: &RgbImage) -> [u8; 3] {
     out
 }
 
-/// Otsu's threshold of a histogram: the level maximising the between-class variance.
+/// Otsu's threshold of a histogram: the split maximising the between-class variance, reported
+/// as the level halfway between the two class means. Any level between two clean modes
+/// maximises the variance equally; the halfway level puts an edge where a blurred or
+/// interpolated step is half-way up, so a rope's measured width does not depend on the tie.
 pub fn otsu(hist: &[u32; 256]) -> u8 {
     let total: f64 = hist.iter().map(|&k| k as f64).sum();
     if total == 0.0 {
@@ -200,7 +203,7 @@ pub fn otsu(hist: &[u32; 256]) -> u8 {
         let var = w0 * w1 * (m0 - m1) * (m0 - m1);
         if var > best_var {
             best_var = var;
-            best = t as u8;
+            best = ((m0 + m1) / 2.0).clamp(0.0, 254.0) as u8;
         }
     }
     best
