@@ -89,8 +89,11 @@ fn random_path(rng: &mut ChaCha8Rng, cam: &Camera, diameter: f64, loops: f64) ->
     pts
 }
 
+/// A crossing of a generated path: the two piece indices and where.
+type PathCrossing = (usize, usize, P2);
+
 /// Checks the path is unambiguous and returns its crossings as (i, j, point, sin angle).
-fn check_path(pts: &[P2], diameter: f64, hx: f64, hy: f64) -> Option<Vec<(usize, usize, P2)>> {
+fn check_path(pts: &[P2], diameter: f64, hx: f64, hy: f64) -> Option<Vec<PathCrossing>> {
     let n = pts.len();
     let ds = 0.002;
     let end = pts[n - 1];
@@ -192,7 +195,7 @@ pub fn make_sample(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<
         cam.width as f64 / 2.0 * cam.metres_per_pixel(),
         cam.height as f64 / 2.0 * cam.metres_per_pixel(),
     );
-    let mut best: Option<(Vec<P2>, Vec<(usize, usize, P2)>)> = None;
+    let mut best: Option<(Vec<P2>, Vec<PathCrossing>)> = None;
     for _attempt in 0..60 {
         let path = random_path(rng, &cam, d, target as f64);
         let Some(cr) = check_path(&path, d, hx, hy) else {

@@ -83,7 +83,7 @@ pub fn coarse_blobs(ch: &Channel, factor: usize) -> Blobs {
             }
         }
     }
-    list.sort_by(|a, b| b.cells.cmp(&a.cells));
+    list.sort_by_key(|b| std::cmp::Reverse(b.cells));
     Blobs {
         factor: f,
         gw,
