@@ -41,20 +41,30 @@ impl Channel {
         } else {
             [b[0] / bn, b[1] / bn, b[2] / bn]
         };
-        for (d, px) in data.iter_mut().zip(raw.chunks_exact(3)) {
-            let dr = px[0] as f32 - b[0];
-            let dg = px[1] as f32 - b[1];
-            let db = px[2] as f32 - b[2];
+        let value = |x: usize, y: usize| -> u8 {
+            let k = 3 * (y * w + x);
+            let dr = raw[k] as f32 - b[0];
+            let dg = raw[k + 1] as f32 - b[1];
+            let db = raw[k + 2] as f32 - b[2];
             let along = dr * u[0] + dg * u[1] + db * u[2];
             let (pr, pg, pb) = (dr - along * u[0], dg - along * u[1], db - along * u[2]);
             let across = (pr * pr + pg * pg + pb * pb).sqrt();
-            *d = (across + 0.3 * along.abs()).min(255.0) as u8;
-        }
-        // Otsu on every other pixel of every other row: a quarter of the work, the same level.
+            (across + 0.3 * along.abs()).min(255.0) as u8
+        };
+        // A coarse pass (every 4th pixel of every 4th row) gives the histogram for the
+        // threshold and says where the rope may be; the full-resolution channel is then
+        // computed only in 8×8 tiles near coarse pixels that are at least half-way to rope,
+        // about a tenth of the image for a rope, which is most of the time saved.
+        const G: usize = 4;
+        const T: usize = 8;
+        let (gw, gh) = (w.div_ceil(G), h.div_ceil(G));
+        let mut coarse = vec![0u8; gw * gh];
         let mut hist = [0u32; 256];
-        for y in (0..h).step_by(2) {
-            for x in (0..w).step_by(2) {
-                hist[data[y * w + x] as usize] += 1;
+        for gy in 0..gh {
+            for gx in 0..gw {
+                let v = value(gx * G, gy * G);
+                coarse[gy * gw + gx] = v;
+                hist[v as usize] += 1;
             }
         }
         // Otsu alone fails when the rope is thin (1 % of the image) on a textured, noisy table:
@@ -77,6 +87,34 @@ impl Channel {
             p50 + 6.0 * (p75 - p50).max(1.0)
         };
         let threshold = (otsu(&hist) as f32 + 0.5).max(gate.min(200.0));
+        let (tw, th) = (w.div_ceil(T), h.div_ceil(T));
+        let mut active = vec![false; tw * th];
+        let half = threshold * 0.5;
+        for gy in 0..gh {
+            for gx in 0..gw {
+                if coarse[gy * gw + gx] as f32 > half {
+                    // Mark this cell's tile and its neighbours (a thin rope between samples).
+                    let (tx, ty) = ((gx * G) / T, (gy * G) / T);
+                    for y in ty.saturating_sub(1)..(ty + 2).min(th) {
+                        for x in tx.saturating_sub(1)..(tx + 2).min(tw) {
+                            active[y * tw + x] = true;
+                        }
+                    }
+                }
+            }
+        }
+        for ty in 0..th {
+            for tx in 0..tw {
+                if !active[ty * tw + tx] {
+                    continue;
+                }
+                for y in ty * T..((ty + 1) * T).min(h) {
+                    for x in tx * T..((tx + 1) * T).min(w) {
+                        data[y * w + x] = value(x, y);
+                    }
+                }
+            }
+        }
         Channel {
             width: w,
             height: h,
@@ -225,7 +263,12 @@ mod tests {
     #[test]
     fn channel_is_distance_from_the_border_colour() {
         let mut img = RgbImage::from_pixel(20, 10, image::Rgb([20, 30, 40]));
-        img.put_pixel(10, 5, image::Rgb([220, 100, 140]));
+        // A 5×5 patch: the coarse pass samples every 4th pixel, so a rope is always seen.
+        for y in 3..8 {
+            for x in 8..13 {
+                img.put_pixel(x, y, image::Rgb([220, 100, 140]));
+            }
+        }
         let c = Channel::new(&img);
         assert_eq!(c.background, [20, 30, 40]);
         assert!(c.at(10, 5) > 100.0, "{}", c.at(10, 5));

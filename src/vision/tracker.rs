@@ -395,7 +395,9 @@ impl<'a> Tracker<'a> {
         let window = 80f64.to_radians();
         let mut r = 0.8 * w + 1.0;
         let r_max = 14.0 * w + 4.0;
-        let mut saw_rope = false;
+        // The best strand seen while the predicted one was still merged: used when the blob
+        // never resolves (a fallback, so tracking goes on rather than stopping).
+        let mut fallback: Option<(f64, Section)> = None;
         while r <= r_max {
             // The chord of a constant-curvature arc turns by half the arc's turn; never
             // predict more than 35°, whatever the curvature estimate.
@@ -424,13 +426,8 @@ impl<'a> Tracker<'a> {
             runs.retain(|&(a, b)| (b - a + 1) as f64 * da * r >= 0.3 * w);
             if runs.is_empty() {
                 // Nothing ahead: the rope ended (possibly on top of another strand).
-                return if saw_rope && r > 2.5 * w {
-                    Exit::Ambiguous
-                } else {
-                    Exit::End
-                };
+                return Exit::End;
             }
-            saw_rope = true;
             // The run nearest the predicted direction: while it is still merged with another
             // strand, the blob has not been passed yet.
             let dist = |&(a, b): &(i32, i32)| {
@@ -447,7 +444,8 @@ impl<'a> Tracker<'a> {
                 r += 0.5 * w.max(2.0);
                 continue;
             };
-            if clean(nearest) {
+            let resolved = clean(nearest);
+            if resolved || r >= 3.0 * w {
                 // Every clean strand here is a candidate; the continuation is the one joined to
                 // the incoming rope with the least bending (mBEST's criterion).
                 let mut best: Option<(f64, Section)> = None;
@@ -474,13 +472,20 @@ impl<'a> Tracker<'a> {
                         best = Some((e, s));
                     }
                 }
-                if let Some((_, s)) = best {
-                    return Exit::Continue(s);
+                match best {
+                    Some((_, s)) if resolved => return Exit::Continue(s),
+                    Some((e, s)) if fallback.as_ref().is_none_or(|f| e < f.0) => {
+                        fallback = Some((e, s));
+                    }
+                    _ => {}
                 }
             }
             r += 0.5 * w.max(2.0);
         }
-        Exit::Ambiguous
+        match fallback {
+            Some((_, s)) => Exit::Continue(s),
+            None => Exit::Ambiguous,
+        }
     }
 
     /// Puts the free end of the midline half a width inside the rope's tip (the centre of the
