@@ -25,6 +25,31 @@ fn vision_rendered_simple_ropes_are_traced_exactly() {
     }
     let r = bench::summarise(&outs, 7, crossings);
     eprintln!("{r:?}");
-    assert!(r.crossing_count_accuracy >= 0.8, "{r:?}");
-    assert!(r.contour_rms_px <= 1.0, "{r:?}");
+    // Measured: 14 of 15 exact, contour RMS 0.41 px.
+    assert!(r.gauss_exact_rate >= 0.85, "{r:?}");
+    assert!(r.crossing_count_accuracy >= 0.85, "{r:?}");
+    assert!(r.contour_rms_px <= 0.5, "{r:?}");
+}
+
+#[test]
+fn vision_rendered_depth_and_intensity_agree_on_a_single_crossing() {
+    // Over/under from the depth image and from shading alone, on the same one-crossing ropes.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut by_depth, mut by_shade, mut n) = (0, 0, 0);
+    for i in 0..10 {
+        let s = bench::make_sample(&mut rng, i, 1).expect("a sample");
+        if s.truth.crossings.len() != 1 {
+            continue;
+        }
+        n += 1;
+        by_depth += bench::score(&s, true).over_under.0;
+        by_shade += bench::score(&s, false).over_under.0;
+    }
+    eprintln!("{n} ropes: depth right {by_depth}, intensity right {by_shade}");
+    assert!(n >= 5);
+    assert!(by_depth as f64 >= 0.8 * n as f64, "depth {by_depth}/{n}");
+    assert!(
+        by_shade as f64 >= 0.6 * n as f64,
+        "intensity {by_shade}/{n}"
+    );
 }

@@ -75,8 +75,11 @@ pub fn first_over_by_depth(
     ((a - b).abs() > 1e-12).then_some(a < b)
 }
 
-/// `true` when the first strand is over, by the variation of the colour distance along each
-/// strand's centreline through the crossing (the smaller variation is over).
+/// `true` when the first strand is over, judged from the image alone. Two cues, both read on
+/// each strand's own centreline just outside the shared patch (where the other strand no
+/// longer covers it): the under strand is shaded there (the over strand's shadow and the
+/// occlusion beside it make it look closer to the background), and its colour varies more
+/// (mBEST: the strand whose colour varies least through the crossing is over).
 pub fn first_over_by_intensity(
     ch: &Channel,
     width: f64,
@@ -84,21 +87,23 @@ pub fn first_over_by_intensity(
     second: &dyn Fn(f64) -> P2,
     dirs: (V2, V2),
 ) -> bool {
-    let (_, far) = window(width, dirs.0, dirs.1);
+    let (near, far) = window(width, dirs.0, dirs.1);
     let score = |f: &dyn Fn(f64) -> P2| {
-        let n = (2.0 * far).ceil().max(4.0) as usize;
-        let (mut s, mut s2, mut lo) = (0.0f64, 0.0f64, f64::INFINITY);
-        for k in 0..=n {
-            let t = -far + 2.0 * far * k as f64 / n as f64;
-            let v = ch.sample(f(t)) as f64;
-            s += v;
-            s2 += v * v;
-            lo = lo.min(v);
+        let steps = 8;
+        let (mut s, mut s2, mut n) = (0.0f64, 0.0f64, 0.0f64);
+        for k in 0..=steps {
+            let t = near * 0.7 + (far - near * 0.7) * k as f64 / steps as f64;
+            for sgn in [-1.0, 1.0] {
+                let v = ch.sample(f(sgn * t)) as f64;
+                s += v;
+                s2 += v * v;
+                n += 1.0;
+            }
         }
-        let m = s / (n + 1) as f64;
-        // The spread, plus how far the darkest point dips below the mean: the under strand's
-        // darkening and the over strand's edges both show as dips.
-        ((s2 / (n + 1) as f64 - m * m).max(0.0)).sqrt() + 0.5 * (m - lo)
+        let m = s / n;
+        let sd = (s2 / n - m * m).max(0.0).sqrt();
+        // Brighter (farther from the background) and steadier is over.
+        m - sd
     };
-    score(first) <= score(second)
+    score(first) >= score(second)
 }
