@@ -14,6 +14,7 @@ mod sim_bench;
 mod sim_controller;
 mod trace;
 mod trials;
+mod vision_bench;
 
 use clap::{Parser, Subcommand};
 
@@ -45,6 +46,8 @@ pub enum Command {
     Run(run::RunArgs),
     /// Measure how robustly a program ties: many seeds and ropes on the simulated cell.
     Trials(trials::TrialsArgs),
+    /// Benchmark vision on rendered images against their ground truth.
+    VisionBench(vision_bench::VisionBenchArgs),
     /// Render a random starting state of the simulated cell: RGB, depth and ground truth.
     Render(render::RenderArgs),
     /// Benchmark the rope simulation: repeated random grasp, lift, carry, drop.
@@ -88,6 +91,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Trace(a)) => trace::run(a),
         Some(Command::Run(a)) => run::run(a),
         Some(Command::Trials(a)) => trials::run(a),
+        Some(Command::VisionBench(a)) => vision_bench::run(a),
         Some(Command::Render(a)) => render::run(a),
         Some(Command::SimBench(a)) => sim_bench::run(a),
         Some(Command::Identify(a)) => identify::run(a),

@@ -1,0 +1,55 @@
+//! Rendered images from the simulated camera: traced and scored against the ground truth.
+
+use knotwork::vision::bench;
+use rand::SeedableRng;
+
+#[test]
+fn vision_rendered_simple_ropes_are_traced_exactly() {
+    // Ropes with 0–2 crossings, every preset: the easy part of the benchmark.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+    let mut outs = Vec::new();
+    let mut crossings = 0;
+    for i in 0..15 {
+        let s = bench::make_sample(&mut rng, i, i % 3).expect("a sample");
+        crossings += s.truth.crossings.len();
+        let o = bench::score(&s, true);
+        eprintln!(
+            "{i} {} truth {:?} exact {} ou {:?} err {:?}",
+            s.preset,
+            s.truth.gauss_code(),
+            o.gauss_exact,
+            o.over_under,
+            o.error
+        );
+        outs.push(o);
+    }
+    let r = bench::summarise(&outs, 7, crossings);
+    eprintln!("{r:?}");
+    // Measured: 14 of 15 exact, contour RMS 0.41 px.
+    assert!(r.gauss_exact_rate >= 0.85, "{r:?}");
+    assert!(r.crossing_count_accuracy >= 0.85, "{r:?}");
+    assert!(r.contour_rms_px <= 0.5, "{r:?}");
+}
+
+#[test]
+fn vision_rendered_depth_and_intensity_agree_on_a_single_crossing() {
+    // Over/under from the depth image and from shading alone, on the same one-crossing ropes.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+    let (mut by_depth, mut by_shade, mut n) = (0, 0, 0);
+    for i in 0..10 {
+        let s = bench::make_sample(&mut rng, i, 1).expect("a sample");
+        if s.truth.crossings.len() != 1 {
+            continue;
+        }
+        n += 1;
+        by_depth += bench::score(&s, true).over_under.0;
+        by_shade += bench::score(&s, false).over_under.0;
+    }
+    eprintln!("{n} ropes: depth right {by_depth}, intensity right {by_shade}");
+    assert!(n >= 5);
+    assert!(by_depth as f64 >= 0.8 * n as f64, "depth {by_depth}/{n}");
+    assert!(
+        by_shade as f64 >= 0.6 * n as f64,
+        "intensity {by_shade}/{n}"
+    );
+}
