@@ -8,6 +8,7 @@ pub mod camera;
 pub mod cell;
 pub mod cli;
 pub mod geometry;
+pub mod gui;
 pub mod knot;
 pub mod lang;
 pub mod motion;

@@ -5,6 +5,7 @@
 mod bind;
 mod check;
 mod graph;
+mod gui;
 
 use clap::{Parser, Subcommand};
 
@@ -24,6 +25,8 @@ pub enum Command {
     Check(check::CheckArgs),
     /// Bind a parametric program to a static rope and print each command's geometry.
     Bind(bind::BindArgs),
+    /// Open the workbench window (also what `knotwork` with no subcommand does).
+    Gui(gui::GuiArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -55,14 +58,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Graph(a)) => graph::run(a),
         Some(Command::Check(a)) => check::run(a),
         Some(Command::Bind(a)) => bind::run(a),
-        None => {
-            use clap::CommandFactory;
-            Cli::command()
-                .print_help()
-                .map_err(|e| CliError::io(e.to_string()))?;
-            println!();
-            Ok(())
-        }
+        Some(Command::Gui(a)) => gui::run(a),
+        None => gui::run(gui::GuiArgs::default()),
     }
 }
 
