@@ -35,7 +35,9 @@ fn main() {
                 let Some(f) = m.frame().cloned() else { return };
                 m.set_mode(knotwork::gui::Mode::Preview);
                 m.start_grasp();
-                m.click_image(gui_common::rope_pixel(&f, 0, 0.95) + knotwork::geometry::V2::new(3.0, 5.0));
+                m.click_image(
+                    gui_common::rope_pixel(&f, 0, 0.95) + knotwork::geometry::V2::new(3.0, 5.0),
+                );
                 m.start_move();
                 m.click_image(P2::new(300.0, 300.0));
                 m.click_image(P2::new(300.0, 260.0));

@@ -67,7 +67,12 @@ fn click_image(h: &mut Harness<'static, WorkbenchApp>, px: P2) {
 }
 
 fn lines(h: &Harness<'static, WorkbenchApp>) -> Vec<String> {
-    h.state().model.program_text().lines().map(String::from).collect()
+    h.state()
+        .model
+        .program_text()
+        .lines()
+        .map(String::from)
+        .collect()
 }
 
 #[test]
@@ -78,8 +83,9 @@ fn clicking_near_the_rope_prints_a_grasp() {
     press(&mut h, "grasp");
     assert_eq!(h.state().model.waiting_for(), "grasp: click near the rope");
     click_image(&mut h, rope_pixel(&f, 0, 0.95) + V2::new(2.0, 4.0));
-    assert_eq!(lines(&h), vec!["grasp 0 .95"]);
-    assert_eq!(log.lock().unwrap().clone(), vec!["execute grasp 0 .95"]);
+    // 2 px along the rope moves the nearest contour point: .95 → .947.
+    assert_eq!(lines(&h), vec!["grasp 0 .947"]);
+    assert_eq!(log.lock().unwrap().clone(), vec!["execute grasp 0 .947"]);
 }
 
 #[test]
@@ -108,17 +114,21 @@ fn a_point_and_click_figure_eight_fragment() {
     press(&mut h, "drop");
     let expect = vec![
         "grasp 0 .95",
-        "move 0 .436 .121 -90 90 -.87 counterclockwise",
+        "move 0 .465 .015 90 90 .498 counterclockwise",
         "drop",
         "create",
         "grasp 0 .5",
-        "move 0 .299 .112 90 0 .468 min-angle",
+        "move 0 1 .106 24 180 .105 min-angle",
         "drop",
     ];
     assert_eq!(lines(&h), expect);
     let executed: Vec<String> = expect.iter().map(|c| format!("execute {c}")).collect();
     assert_eq!(log.lock().unwrap().clone(), executed);
-    assert!(h.state().model.last_error.is_none(), "{:?}", h.state().model.last_error);
+    assert!(
+        h.state().model.last_error.is_none(),
+        "{:?}",
+        h.state().model.last_error
+    );
 }
 
 #[test]

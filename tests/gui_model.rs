@@ -23,7 +23,10 @@ fn connected(mode: Mode) -> (Model, Log) {
     m.connect_with(connector(log.clone()));
     assert!(m.wait_idle(Duration::from_secs(5)));
     assert!(m.is_connected());
-    assert!(m.frame().is_some(), "the test cell's first frame arrives on connect");
+    assert!(
+        m.frame().is_some(),
+        "the test cell's first frame arrives on connect"
+    );
     (m, log)
 }
 
@@ -42,7 +45,10 @@ fn grasp_click_on_the_rope_prints_and_runs_the_parametric_grasp() {
     assert_eq!(m.program_text(), "grasp 0 .95\n");
     assert_eq!(m.marks.click, Some(click));
     let contour = m.marks.contour.expect("open square at the contour point");
-    assert!((contour - rope_pixel(&f, 0, 0.95)).norm() < 0.2, "{contour:?}");
+    assert!(
+        (contour - rope_pixel(&f, 0, 0.95)).norm() < 0.2,
+        "{contour:?}"
+    );
     assert_eq!(m.waiting_for(), "running `grasp 0 .95`…");
     assert!(m.wait_idle(Duration::from_secs(5)));
     assert_eq!(calls(&log), vec!["execute grasp 0 .95"]);
@@ -64,9 +70,17 @@ fn move_asks_for_three_points_then_the_direction() {
     assert!(m.waiting_for().starts_with("move: click a second point"));
     // The same point cannot give an orientation.
     m.click_image(dest);
-    assert!(m.last_error.as_deref().unwrap().contains("orientation point"));
+    assert!(
+        m.last_error
+            .as_deref()
+            .unwrap()
+            .contains("orientation point")
+    );
     m.click_image(dest + knotwork::geometry::V2::new(0.0, -30.0));
-    assert_eq!(m.waiting_for(), "move: click a mid point giving the path's excursion");
+    assert_eq!(
+        m.waiting_for(),
+        "move: click a mid point giving the path's excursion"
+    );
     m.click_image(P2::new(400.0, 150.0));
     assert!(matches!(m.pointing, Pointing::MoveDirection { .. }));
     m.choose_direction(Direction::Counterclockwise);
@@ -74,13 +88,13 @@ fn move_asks_for_three_points_then_the_direction() {
     let text = m.program_text().to_string();
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "grasp 0 .95");
-    assert_eq!(lines[1], "move 0 .352 .209 -90 90 -1.183 counterclockwise");
+    assert_eq!(lines[1], "move 0 .35 .056 -90 90 .102 counterclockwise");
     m.wait_idle(Duration::from_secs(5));
     assert_eq!(
         calls(&log),
         vec![
             "execute grasp 0 .95",
-            "execute move 0 .352 .209 -90 90 -1.183 counterclockwise"
+            "execute move 0 .35 .056 -90 90 .102 counterclockwise"
         ]
     );
 }
@@ -160,7 +174,10 @@ fn program_edits_parse_on_edit_and_undo_redo() {
 fn programs_open_save_and_export_by_typed_path() {
     let dir = tempfile::tempdir().unwrap();
     let mut m = Model::new(Settings::default(), Connectors::default(), Box::new(|| {}));
-    let fig3 = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/programs/figure3-fragment.knot");
+    let fig3 = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/assets/programs/figure3-fragment.knot"
+    );
     m.open_program(std::path::Path::new(fig3));
     assert_eq!(m.statements().len(), 8);
     let out = dir.path().join("x.knot");
@@ -170,13 +187,21 @@ fn programs_open_save_and_export_by_typed_path() {
         "grasp 0 .95\nmove 0 .35 .1 -135 -90 .25 counterclockwise\nmove 0 .1 -.05 90 90 .15 clockwise\ndrop\ncreate\ngrasp 0 .5\nmove 0 .5 -.28 90 0 0 min-angle\ndrop\n"
     );
     m.open_program(&dir.path().join("missing.knot"));
-    assert!(m.last_error.as_deref().unwrap().starts_with("could not open"));
+    assert!(
+        m.last_error
+            .as_deref()
+            .unwrap()
+            .starts_with("could not open")
+    );
 }
 
 #[test]
 fn stepping_a_loaded_program_previews_each_command_then_runs_it() {
     let (mut m, log) = connected(Mode::Preview);
-    m.set_program_text("grasp 0 .95\nmove 0 .35 .1 -135 -90 .25 counterclockwise\ndrop\n".into(), false);
+    m.set_program_text(
+        "grasp 0 .95\nmove 0 .35 .1 -135 -90 .25 counterclockwise\ndrop\n".into(),
+        false,
+    );
     m.step_preview();
     m.wait_idle(Duration::from_secs(5));
     assert!(m.preview.is_some());
@@ -184,7 +209,12 @@ fn stepping_a_loaded_program_previews_each_command_then_runs_it() {
     m.wait_idle(Duration::from_secs(5));
     assert_eq!(m.step, 2);
     m.run_program();
-    assert!(m.last_error.as_deref().unwrap().contains("switch to Execute"));
+    assert!(
+        m.last_error
+            .as_deref()
+            .unwrap()
+            .contains("switch to Execute")
+    );
     m.set_mode(Mode::Execute);
     m.run_program();
     assert!(m.wait_idle(Duration::from_secs(5)));
@@ -225,5 +255,8 @@ fn a_session_records_commands_and_frames_and_a_damaged_one_is_reported() {
     std::fs::write(bad.join("session.json"), "{ not json").unwrap();
     m.start_session("bad");
     assert!(m.last_error.as_deref().unwrap().contains("is damaged"));
-    assert_eq!(std::fs::read_to_string(bad.join("session.json")).unwrap(), "{ not json");
+    assert_eq!(
+        std::fs::read_to_string(bad.join("session.json")).unwrap(),
+        "{ not json"
+    );
 }

@@ -5,7 +5,9 @@
 use super::model::{Model, Pointing};
 use crate::cell::{Frame, Preview};
 use crate::geometry::{P2, P3};
-use egui::{Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2, pos2, vec2};
+use egui::{
+    Align2, Color32, FontId, Pos2, Rect, Sense, Shape, Stroke, StrokeKind, Vec2, pos2, vec2,
+};
 
 /// Zoom and pan of the image, kept by the app (not persisted per image).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,7 +73,12 @@ fn square(painter: &egui::Painter, c: Pos2, filled: bool, colour: Color32) {
     let r = Rect::from_center_size(c, Vec2::splat(9.0));
     if filled {
         painter.rect_filled(r, 0.0, colour);
-        painter.rect_stroke(r, 0.0, Stroke::new(1.0, Color32::BLACK), StrokeKind::Outside);
+        painter.rect_stroke(
+            r,
+            0.0,
+            Stroke::new(1.0, Color32::BLACK),
+            StrokeKind::Outside,
+        );
     } else {
         painter.rect_stroke(r, 0.0, Stroke::new(2.0, colour), StrokeKind::Middle);
     }
@@ -79,7 +86,9 @@ fn square(painter: &egui::Painter, c: Pos2, filled: bool, colour: Color32) {
 
 fn label(painter: &egui::Painter, at: Pos2, text: &str, colour: Color32) {
     let galley = painter.layout_no_wrap(text.to_string(), FontId::proportional(13.0), colour);
-    let rect = Align2::CENTER_CENTER.anchor_size(at, galley.size()).expand(2.0);
+    let rect = Align2::CENTER_CENTER
+        .anchor_size(at, galley.size())
+        .expand(2.0);
     painter.rect_filled(rect, 3.0, Color32::from_black_alpha(190));
     painter.galley(rect.min + vec2(2.0, 2.0), galley, colour);
 }
@@ -141,11 +150,11 @@ fn draw_contours(painter: &egui::Painter, frame: &Frame, t: &Transform, labels: 
             ));
         }
         if labels {
-            let sign = if c.sign > 0 { '+' } else { '−' };
+            let sign = if c.sign > 0 { '+' } else { '-' };
             label(
                 painter,
                 centre + vec2(14.0, -14.0),
-                &format!("×{}{sign}", c.id),
+                &format!("x{}{sign}", c.id),
                 Color32::WHITE,
             );
         }
@@ -153,17 +162,33 @@ fn draw_contours(painter: &egui::Painter, frame: &Frame, t: &Transform, labels: 
     if labels {
         for (i, p) in pts.iter().enumerate() {
             if let Some(m) = p.get(p.len() / 2) {
-                label(painter, *m + vec2(0.0, -12.0), &i.to_string(), segment_colour(i));
+                label(
+                    painter,
+                    *m + vec2(0.0, -12.0),
+                    &i.to_string(),
+                    segment_colour(i),
+                );
             }
         }
     }
     // The ends: the standing end usually trails out of view, so mark where it enters.
     let image = t.image_rect();
-    if let Some(first) = pts.first().and_then(|p| p.iter().find(|q| image.contains(**q))) {
+    if let Some(first) = pts
+        .first()
+        .and_then(|p| p.iter().find(|q| image.contains(**q)))
+    {
         painter.circle_filled(*first, 5.0, Color32::WHITE);
-        label(painter, *first + vec2(0.0, 16.0), "standing end", Color32::WHITE);
+        label(
+            painter,
+            *first + vec2(0.0, 16.0),
+            "standing end",
+            Color32::WHITE,
+        );
     }
-    if let Some(last) = pts.last().and_then(|p| p.iter().rev().find(|q| image.contains(**q))) {
+    if let Some(last) = pts
+        .last()
+        .and_then(|p| p.iter().rev().find(|q| image.contains(**q)))
+    {
         painter.circle_stroke(*last, 6.0, Stroke::new(2.5, Color32::WHITE));
         label(painter, *last + vec2(0.0, 16.0), "free end", Color32::WHITE);
     }
@@ -177,7 +202,10 @@ fn draw_marks(painter: &egui::Painter, model: &Model, t: &Transform, hover: Opti
     }
     // While waiting for the orientation point, a rubber band to the pointer.
     if let (Pointing::MoveOrientation { destination }, Some(h)) = (model.pointing, hover) {
-        painter.line_segment([s(&destination), h], Stroke::new(1.0, MARK.gamma_multiply(0.6)));
+        painter.line_segment(
+            [s(&destination), h],
+            Stroke::new(1.0, MARK.gamma_multiply(0.6)),
+        );
     }
     if let Some(c) = m.click {
         square(painter, s(&c), true, MARK);
@@ -190,8 +218,14 @@ fn draw_marks(painter: &egui::Painter, model: &Model, t: &Transform, hover: Opti
     }
     if let Some(p) = m.mid {
         let c = s(&p);
-        painter.line_segment([c - vec2(6.0, 6.0), c + vec2(6.0, 6.0)], Stroke::new(2.0, MARK));
-        painter.line_segment([c - vec2(6.0, -6.0), c + vec2(6.0, -6.0)], Stroke::new(2.0, MARK));
+        painter.line_segment(
+            [c - vec2(6.0, 6.0), c + vec2(6.0, 6.0)],
+            Stroke::new(2.0, MARK),
+        );
+        painter.line_segment(
+            [c - vec2(6.0, -6.0), c + vec2(6.0, -6.0)],
+            Stroke::new(2.0, MARK),
+        );
     }
     if let Some(r) = m.reference {
         square(painter, s(&r), false, REFERENCE);
@@ -228,7 +262,12 @@ fn draw_preview(painter: &egui::Painter, p: &Preview, t: &Transform) {
         let c = s(&v);
         let d = 6.0;
         painter.add(Shape::convex_polygon(
-            vec![c + vec2(0.0, -d), c + vec2(d, 0.0), c + vec2(0.0, d), c + vec2(-d, 0.0)],
+            vec![
+                c + vec2(0.0, -d),
+                c + vec2(d, 0.0),
+                c + vec2(0.0, d),
+                c + vec2(-d, 0.0),
+            ],
             PREVIEW,
             Stroke::new(1.0, Color32::BLACK),
         ));
@@ -311,7 +350,9 @@ pub fn show(
     if response.dragged() {
         view.pan += response.drag_delta();
     }
-    let fit = (rect.width() / size.x).min(rect.height() / size.y).max(1e-3);
+    let fit = (rect.width() / size.x)
+        .min(rect.height() / size.y)
+        .max(1e-3);
     let scale = fit * view.zoom;
     let origin = rect.center() + view.pan - size * scale * 0.5;
     let t = Transform {

@@ -344,7 +344,9 @@ impl Model {
             Pointing::MoveOrientation { .. } => {
                 "move: click a second point giving the rope's orientation at the destination".into()
             }
-            Pointing::MoveMid { .. } => "move: click a mid point giving the path's excursion".into(),
+            Pointing::MoveMid { .. } => {
+                "move: click a mid point giving the path's excursion".into()
+            }
             Pointing::MoveDirection { .. } => {
                 "move: choose the direction: clockwise, counterclockwise or min-angle".into()
             }
@@ -435,9 +437,8 @@ impl Model {
             return self.error(why);
         }
         if !self.can_create() {
-            return self.error(
-                "create needs a camera: connect the simulated cell or a serial port first",
-            );
+            return self
+                .error("create needs a camera: connect the simulated cell or a serial port first");
         }
         self.pointing = Pointing::Idle;
         self.marks = Marks::default();

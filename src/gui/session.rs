@@ -221,7 +221,8 @@ impl SessionRecorder {
             frames: self.frames.clone(),
         };
         let path = self.dir.join("session.json");
-        let text = serde_json::to_string_pretty(&file).map_err(|e| SessionError::Image(e.to_string()))?;
+        let text =
+            serde_json::to_string_pretty(&file).map_err(|e| SessionError::Image(e.to_string()))?;
         write_atomic(&path, text.as_bytes()).map_err(|e| io(&path, e))
     }
 }

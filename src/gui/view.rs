@@ -291,7 +291,9 @@ impl WorkbenchApp {
         });
         if let Some(e) = self.model.last_error.clone() {
             ui.horizontal_wrapped(|ui| {
-                ui.label(RichText::new(format!("error: {e}")).color(Color32::from_rgb(255, 90, 90)));
+                ui.label(
+                    RichText::new(format!("error: {e}")).color(Color32::from_rgb(255, 90, 90)),
+                );
                 if ui.small_button("dismiss").clicked() {
                     self.model.clear_error();
                 }
@@ -354,7 +356,11 @@ impl WorkbenchApp {
             ] {
                 if ui
                     .add_enabled(choosing, egui::Button::new(d.keyword()))
-                    .on_hover_text(format!("Finish the move turning {} ({})", d.keyword(), tip(&s)))
+                    .on_hover_text(format!(
+                        "Finish the move turning {} ({})",
+                        d.keyword(),
+                        tip(&s)
+                    ))
                     .clicked()
                 {
                     self.model.choose_direction(d);
@@ -375,9 +381,15 @@ impl WorkbenchApp {
         let mut mode = self.model.settings.mode;
         ui.horizontal(|ui| {
             ui.selectable_value(&mut mode, Mode::Execute, "Execute")
-                .on_hover_text(format!("Run each command on the arm as it is made ({})", tip(&keys::MODE)));
+                .on_hover_text(format!(
+                    "Run each command on the arm as it is made ({})",
+                    tip(&keys::MODE)
+                ));
             ui.selectable_value(&mut mode, Mode::Preview, "Preview")
-                .on_hover_text(format!("Send nothing; draw the projected motion ({})", tip(&keys::MODE)));
+                .on_hover_text(format!(
+                    "Send nothing; draw the projected motion ({})",
+                    tip(&keys::MODE)
+                ));
         });
         self.model.set_mode(mode);
 
@@ -390,8 +402,11 @@ impl WorkbenchApp {
         if self.model.settings.use_serial {
             ui.horizontal(|ui| {
                 let l = ui.label("port");
-                ui.add(egui::TextEdit::singleline(&mut self.model.settings.serial_port).desired_width(140.0))
-                    .labelled_by(l.id);
+                ui.add(
+                    egui::TextEdit::singleline(&mut self.model.settings.serial_port)
+                        .desired_width(140.0),
+                )
+                .labelled_by(l.id);
             });
             ui.horizontal(|ui| {
                 let l = ui.label("baud");
@@ -410,7 +425,10 @@ impl WorkbenchApp {
             let connected = self.model.is_connected();
             let can = self.model.can_connect_selected() && !self.model.busy();
             if ui
-                .add_enabled(can, egui::Button::new(if connected { "reconnect" } else { "connect" }))
+                .add_enabled(
+                    can,
+                    egui::Button::new(if connected { "reconnect" } else { "connect" }),
+                )
                 .on_disabled_hover_text(if self.model.can_connect_selected() {
                     "wait for the cell to finish"
                 } else {
@@ -420,7 +438,10 @@ impl WorkbenchApp {
             {
                 self.model.connect_selected();
             }
-            if ui.add_enabled(connected, egui::Button::new("disconnect")).clicked() {
+            if ui
+                .add_enabled(connected, egui::Button::new("disconnect"))
+                .clicked()
+            {
                 self.model.disconnect();
             }
             if ui
@@ -489,7 +510,11 @@ impl WorkbenchApp {
             let l = ui.label("replay");
             ui.add(egui::TextEdit::singleline(&mut self.replay_path).desired_width(120.0))
                 .labelled_by(l.id);
-            if ui.button("open session").on_hover_text("Open a recorded session folder (typed, or choose)").clicked() {
+            if ui
+                .button("open session")
+                .on_hover_text("Open a recorded session folder (typed, or choose)")
+                .clicked()
+            {
                 let p = if self.replay_path.trim().is_empty() {
                     self.dialogs.pick_folder()
                 } else {
@@ -514,7 +539,11 @@ impl WorkbenchApp {
                     file.commands.len(),
                     file.frames.len()
                 ));
-                let frame_shown = if file.frames.is_empty() { None } else { Some(0) };
+                let frame_shown = if file.frames.is_empty() {
+                    None
+                } else {
+                    Some(0)
+                };
                 self.replay = Some(Replay {
                     dir: dir.to_path_buf(),
                     file,
@@ -541,11 +570,17 @@ impl WorkbenchApp {
         }
         let mut changed = false;
         ui.horizontal(|ui| {
-            if ui.add_enabled(r.at > 0, egui::Button::new("◀ previous command")).clicked() {
+            if ui
+                .add_enabled(r.at > 0, egui::Button::new("< previous command"))
+                .clicked()
+            {
                 r.at -= 1;
                 changed = true;
             }
-            if ui.add_enabled(r.at + 1 < n, egui::Button::new("next command ▶")).clicked() {
+            if ui
+                .add_enabled(r.at + 1 < n, egui::Button::new("next command >"))
+                .clicked()
+            {
                 r.at += 1;
                 changed = true;
             }
@@ -584,8 +619,11 @@ impl WorkbenchApp {
 
     fn save_dialog(&mut self, export: bool) {
         let p = if self.typed_path.trim().is_empty() || export {
-            self.dialogs
-                .save_program(if export { "program.knot" } else { "untitled.knot" })
+            self.dialogs.save_program(if export {
+                "program.knot"
+            } else {
+                "untitled.knot"
+            })
         } else {
             Some(PathBuf::from(self.typed_path.trim()))
         };
@@ -611,15 +649,26 @@ impl WorkbenchApp {
                 .on_hover_text("Type a path, or leave empty to choose with a dialog");
         });
         ui.horizontal_wrapped(|ui| {
-            if ui.button("open").on_hover_text(format!("Open a program ({})", tip(&keys::OPEN))).clicked() {
+            if ui
+                .button("open")
+                .on_hover_text(format!("Open a program ({})", tip(&keys::OPEN)))
+                .clicked()
+            {
                 self.open_dialog();
             }
-            if ui.button("save").on_hover_text(format!("Save the text ({})", tip(&keys::SAVE))).clicked() {
+            if ui
+                .button("save")
+                .on_hover_text(format!("Save the text ({})", tip(&keys::SAVE)))
+                .clicked()
+            {
                 self.save_dialog(false);
             }
             if ui
                 .button("export")
-                .on_hover_text(format!("Export canonical text, comments dropped ({})", tip(&keys::EXPORT)))
+                .on_hover_text(format!(
+                    "Export canonical text, comments dropped ({})",
+                    tip(&keys::EXPORT)
+                ))
                 .clicked()
             {
                 self.save_dialog(true);
@@ -642,8 +691,11 @@ impl WorkbenchApp {
         let statements = self.model.statements();
         ui.horizontal_wrapped(|ui| {
             if ui
-                .button("next ▶")
-                .on_hover_text(format!("Preview the next command of the program ({})", tip(&keys::NEXT)))
+                .button("next >")
+                .on_hover_text(format!(
+                    "Preview the next command of the program ({})",
+                    tip(&keys::NEXT)
+                ))
                 .clicked()
             {
                 self.model.step_preview();
@@ -653,12 +705,19 @@ impl WorkbenchApp {
             }
             if ui
                 .button("run program")
-                .on_hover_text(format!("Run every command on the cell, in order ({})", tip(&keys::RUN)))
+                .on_hover_text(format!(
+                    "Run every command on the cell, in order ({})",
+                    tip(&keys::RUN)
+                ))
                 .clicked()
             {
                 self.model.run_program();
             }
-            ui.label(format!("step {} of {}", self.model.step.min(statements.len()), statements.len()));
+            ui.label(format!(
+                "step {} of {}",
+                self.model.step.min(statements.len()),
+                statements.len()
+            ));
         });
 
         let diags: Vec<(bool, String)> = self
@@ -668,7 +727,13 @@ impl WorkbenchApp {
             .map(|d| {
                 (
                     d.severity == Severity::Error,
-                    format!("{}:{}: {}: {}", d.line, d.column, d.severity.word(), d.message),
+                    format!(
+                        "{}:{}: {}: {}",
+                        d.line,
+                        d.column,
+                        d.severity.word(),
+                        d.message
+                    ),
                 )
             })
             .collect();
@@ -715,19 +780,22 @@ impl WorkbenchApp {
             }
         }
         ui.separator();
-        egui::CollapsingHeader::new(format!("transcript ({} lines)", self.model.transcript.len()))
-            .id_salt("transcript")
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical()
-                    .id_salt("transcript-scroll")
-                    .max_height(140.0)
-                    .stick_to_bottom(true)
-                    .show(ui, |ui| {
-                        for line in &self.model.transcript {
-                            ui.monospace(line);
-                        }
-                    });
-            });
+        egui::CollapsingHeader::new(format!(
+            "transcript ({} lines)",
+            self.model.transcript.len()
+        ))
+        .id_salt("transcript")
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical()
+                .id_salt("transcript-scroll")
+                .max_height(140.0)
+                .stick_to_bottom(true)
+                .show(ui, |ui| {
+                    for line in &self.model.transcript {
+                        ui.monospace(line);
+                    }
+                });
+        });
     }
 
     fn screenshot_step(&mut self, ctx: &egui::Context) {

@@ -23,7 +23,8 @@ pub fn figure2_frame_with(camera: Camera) -> Frame {
     let rope = load_rope_file(std::path::Path::new(path)).expect("figure2 rope");
     let mut graph = KnotGraph::from_centerline(&rope.centerline).expect("graph");
     graph.attach_pixels(|p| camera.project(p));
-    let mut image = image::RgbImage::from_pixel(camera.width, camera.height, image::Rgb([40, 60, 40]));
+    let mut image =
+        image::RgbImage::from_pixel(camera.width, camera.height, image::Rgb([40, 60, 40]));
     // The rope: a 9-pixel-wide light band along the projected centreline.
     let pts = graph.centerline.points().to_vec();
     for w in pts.windows(2) {
@@ -79,6 +80,7 @@ pub struct TestCell {
     camera: Camera,
     frame: Option<Frame>,
     held: Option<Held>,
+    preview_held: Option<Held>,
     transcript: Vec<String>,
 }
 
@@ -94,6 +96,7 @@ impl TestCell {
             frame: Some(figure2_frame_with(camera.clone())),
             camera,
             held: None,
+            preview_held: None,
             transcript: Vec::new(),
         }
     }
@@ -115,9 +118,14 @@ impl Workcell for TestCell {
                 frame: Some(f),
             });
         }
-        let graph = &self.frame.as_ref().ok_or(CellError("no frame".into()))?.graph;
+        let graph = &self
+            .frame
+            .as_ref()
+            .ok_or(CellError("no frame".into()))?
+            .graph;
         let b = bind(command, graph, self.held.as_ref()).map_err(|e| CellError(e.to_string()))?;
         self.held = b.held_after(self.held);
+        self.preview_held = self.held;
         Ok(Executed {
             bound: Some(b),
             transcript: vec![format!("> {command}")],
@@ -127,7 +135,11 @@ impl Workcell for TestCell {
     fn preview(&mut self, command: &Command) -> Result<Preview, CellError> {
         self.log.lock().unwrap().push(format!("preview {command}"));
         let frame = self.frame.as_ref().ok_or(CellError("no frame".into()))?;
-        let b = bind(command, &frame.graph, self.held.as_ref()).map_err(|e| CellError(e.to_string()))?;
+        let b = bind(command, &frame.graph, self.preview_held.as_ref())
+            .map_err(|e| CellError(e.to_string()))?;
+        // Nothing moves in a preview, but a previewed grasp holds for the next preview, so a
+        // grasp-move sequence can be previewed end to end.
+        self.preview_held = b.held_after(self.preview_held);
         let px = |p: &P2| table_to_px(frame, p);
         Ok(match b {
             Bound::Move(m) => Preview {
