@@ -154,15 +154,18 @@ pub struct Model {
     recorder: Option<SessionRecorder>,
     /// Factories for the connection panel (the lead plugs in the simulated and serial cells).
     simulated: Option<Box<dyn Fn() -> Connector>>,
-    serial: Option<Box<dyn Fn(&str, u32) -> Connector>>,
+    serial: Option<SerialFactory>,
 }
+
+/// Makes a serial-port connector from the typed device path and baud.
+pub type SerialFactory = Box<dyn Fn(&str, u32) -> Connector>;
 
 /// The connection panel's ways to make a cell. `None` means that kind is not available in
 /// this build, and the panel says so instead of pretending.
 #[derive(Default)]
 pub struct Connectors {
     pub simulated: Option<Box<dyn Fn() -> Connector>>,
-    pub serial: Option<Box<dyn Fn(&str, u32) -> Connector>>,
+    pub serial: Option<SerialFactory>,
 }
 
 fn px_to_table(camera: &Camera, px: &P2) -> P2 {

@@ -34,7 +34,8 @@ pub struct CellState {
     pub transcript: Vec<String>,
 }
 
-/// What came back.
+/// What came back. Replies are few (one per request), so their size does not matter.
+#[allow(clippy::large_enum_variant)]
 pub enum Reply {
     Connected(CellState),
     ConnectFailed(CellError),
