@@ -75,6 +75,9 @@ pub struct ArmWorkcell {
     frame: Option<Frame>,
     held: Option<Held>,
     description: String,
+    /// Held point, arm state and plans of the commands previewed since the last execute, so a
+    /// previewed move follows a previewed grasp (Preview runs nothing in between).
+    preview_chain: Option<(Option<Held>, ArmState, Vec<ArmPlan>)>,
     /// Keeps the simulated controller serving while the cell lives.
     _controller: Option<SimHandle<WorldCell>>,
 }
@@ -193,6 +196,7 @@ impl ArmWorkcell {
             frame: None,
             held: None,
             description,
+            preview_chain: None,
             _controller: None,
         }
     }
@@ -259,15 +263,26 @@ impl ArmWorkcell {
         command: &Command,
         next: Option<&Command>,
     ) -> Result<(Bound, ArmPlan, ArmState), CellError> {
+        self.plan_from(command, next, self.held, &self.state)
+    }
+
+    /// Binds and plans from a given held point and arm state.
+    fn plan_from(
+        &self,
+        command: &Command,
+        next: Option<&Command>,
+        held_now: Option<Held>,
+        state: &ArmState,
+    ) -> Result<(Bound, ArmPlan, ArmState), CellError> {
         let frame = self
             .frame
             .as_ref()
             .ok_or_else(|| CellError("no image of the rope yet: run `create` first".into()))?;
-        let bound = bind(command, &frame.graph, self.held.as_ref()).map_err(cell_err)?;
+        let bound = bind(command, &frame.graph, held_now.as_ref()).map_err(cell_err)?;
         // For a grasp, look at the move that follows to pick the wrist yaw with room for it.
         let upcoming = match (&bound, next) {
             (Bound::Grasp(_), Some(n @ Command::Move { .. })) => {
-                let held = bound.held_after(self.held);
+                let held = bound.held_after(held_now);
                 match bind(n, &frame.graph, held.as_ref()) {
                     Ok(Bound::Move(m)) => Some(m.rotation),
                     _ => None,
@@ -275,8 +290,7 @@ impl ArmWorkcell {
             }
             _ => None,
         };
-        let (p, st) =
-            plan(&bound, upcoming, &self.state, &self.arm, &self.settings).map_err(cell_err)?;
+        let (p, st) = plan(&bound, upcoming, state, &self.arm, &self.settings).map_err(cell_err)?;
         Ok((bound, p, st))
     }
 
@@ -286,6 +300,7 @@ impl ArmWorkcell {
         command: &Command,
         next: Option<&Command>,
     ) -> Result<Executed, CellError> {
+        self.preview_chain = None;
         if *command == Command::Create {
             return self.create();
         }
@@ -355,7 +370,11 @@ impl ArmWorkcell {
     /// The tool path of a plan in the table frame: joint-interpolated moves sampled through
     /// forward kinematics, straight ones as lines.
     pub fn tool_path(&self, p: &ArmPlan) -> Vec<P3> {
-        let mut q = self.state.joints;
+        self.tool_path_from(self.state.joints, p)
+    }
+
+    fn tool_path_from(&self, start: crate::motion::plan::Joints, p: &ArmPlan) -> Vec<P3> {
+        let mut q = start;
         let mut out = vec![P3::from(self.arm.robot.fk(&q).translation.vector)];
         for op in &p.ops {
             if let ArmOp::Move { joints, .. } = op {
@@ -371,13 +390,13 @@ impl ArmWorkcell {
     }
 
     /// Where the rope would lie after the plan, from a physics run on a copy of the world.
-    fn ghost(&self, p: &ArmPlan) -> Option<Vec<P2>> {
+    fn ghost(&self, plans: &[ArmPlan]) -> Option<Vec<P2>> {
         let Eyes::Simulated { world, .. } = &self.eyes else {
             return None;
         };
         let mut w = world.lock().unwrap_or_else(|e| e.into_inner()).clone();
         let mut q = self.state.joints;
-        for op in &p.ops {
+        for op in plans.iter().flat_map(|p| &p.ops) {
             match op {
                 ArmOp::Move { joints, .. } => {
                     for k in 1..=20 {
@@ -423,16 +442,30 @@ impl Workcell for ArmWorkcell {
                 ..Preview::default()
             });
         }
-        let (bound, p, _) = self.plan_command(command, None)?;
+        let (held0, state0, mut chain) =
+            self.preview_chain
+                .take()
+                .unwrap_or((self.held, self.state, Vec::new()));
+        let planned = self.plan_from(command, None, held0, &state0);
+        let (bound, p, st) = match planned {
+            Ok(x) => x,
+            Err(e) => {
+                self.preview_chain = Some((held0, state0, chain));
+                return Err(e);
+            }
+        };
+        let tool_path = self.tool_path_from(state0.joints, &p);
+        chain.push(p.clone());
+        let ghost = self.ghost(&chain);
+        self.preview_chain = Some((bound.held_after(held0), st, chain));
         let px = |q: &P2| self.camera.project(&P3::new(q.x, q.y, 0.0));
         let mut pv = Preview {
-            tool_path_px: self
-                .tool_path(&p)
+            tool_path_px: tool_path
                 .iter()
                 .filter_map(|t| self.camera.project(t))
                 .collect(),
             steps: p.describe(),
-            ghost_rope_px: self.ghost(&p),
+            ghost_rope_px: ghost,
             ..Preview::default()
         };
         match bound {

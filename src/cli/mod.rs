@@ -6,6 +6,7 @@ mod bind;
 mod check;
 mod compile;
 mod graph;
+mod gui;
 mod identify;
 mod puma;
 mod render;
@@ -54,6 +55,8 @@ pub enum Command {
     SimBench(sim_bench::SimBenchArgs),
     /// Name the knot in a rope file: close it, simplify, compute Alexander/Jones, look it up.
     Identify(identify::IdentifyArgs),
+    /// Open the workbench window (also what `knotwork` with no subcommand does).
+    Gui(gui::GuiArgs),
 }
 
 /// A failed command: the message to print and the exit code (1 = the input was rejected,
@@ -95,14 +98,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Some(Command::Render(a)) => render::run(a),
         Some(Command::SimBench(a)) => sim_bench::run(a),
         Some(Command::Identify(a)) => identify::run(a),
-        None => {
-            use clap::CommandFactory;
-            Cli::command()
-                .print_help()
-                .map_err(|e| CliError::io(e.to_string()))?;
-            println!();
-            Ok(())
-        }
+        Some(Command::Gui(a)) => gui::run(a),
+        None => gui::run(gui::GuiArgs::default()),
     }
 }
 
