@@ -128,9 +128,9 @@ mod tests {
         // Every yaw is reachable from home.
         for k in 0..36 {
             let yaw = k as f64 * 10f64.to_radians();
-            let q = arm
-                .solve_near(&at(yaw), &arm.home, true)
-                .unwrap_or_else(|e| panic!("yaw {k}0°: {e}"));
+            let solved = arm.solve_near(&at(yaw), &arm.home, true);
+            assert!(solved.is_ok(), "yaw {k}0°: {solved:?}");
+            let q = solved.unwrap_or_default();
             assert!((arm.robot.fk(&q).translation.vector - at(yaw).position.coords).norm() < 1e-9);
         }
         // Turning in 10° steps, each solved near the last, the wrist follows continuously for at
