@@ -61,16 +61,14 @@ pub fn load_rope_file(path: &Path) -> Result<RopeFile, RopeFileError> {
 
 /// Parses rope JSON; `path` names the source in errors.
 pub fn parse_rope_json(text: &str, path: &str) -> Result<RopeFile, RopeFileError> {
-    let shape: Shape = serde_json::from_str(text).map_err(|e| RopeFileError::Syntax {
-        path: path.to_string(),
-        line: e.line(),
-        column: e.column(),
-        message: e
-            .to_string()
-            .split(" at line")
-            .next()
-            .unwrap_or("")
-            .to_string(),
+    let shape: Shape = serde_json::from_str(text).map_err(|e| {
+        let (line, column, message) = crate::lang::diagnostic::json_error_parts(&e);
+        RopeFileError::Syntax {
+            path: path.to_string(),
+            line,
+            column,
+            message,
+        }
     })?;
     let (raw, diameter) = match shape {
         Shape::Bare(v) => (v, None),

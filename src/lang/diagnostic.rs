@@ -90,6 +90,14 @@ impl fmt::Display for Diagnostics {
 
 impl std::error::Error for Diagnostics {}
 
+/// Where a JSON file went wrong: 1-based line and column and serde's message without its
+/// trailing " at line L column C", so callers can print `path:line:col: error: message`.
+pub fn json_error_parts(e: &serde_json::Error) -> (usize, usize, String) {
+    let message = e.to_string();
+    let message = message.split(" at line").next().unwrap_or("").to_string();
+    (e.line(), e.column(), message)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -150,16 +150,14 @@ impl Session {
             path: p.clone(),
             source,
         })?;
-        let data: SessionData = serde_json::from_str(&text).map_err(|e| SessionError::Damaged {
-            path: p.clone(),
-            line: e.line(),
-            column: e.column(),
-            message: e
-                .to_string()
-                .split(" at line")
-                .next()
-                .unwrap_or("")
-                .to_string(),
+        let data: SessionData = serde_json::from_str(&text).map_err(|e| {
+            let (line, column, message) = crate::lang::diagnostic::json_error_parts(&e);
+            SessionError::Damaged {
+                path: p.clone(),
+                line,
+                column,
+                message,
+            }
         })?;
         if data.format != FORMAT || data.version != 1 {
             return Err(SessionError::Foreign {
