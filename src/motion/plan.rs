@@ -221,6 +221,22 @@ struct Planner<'a> {
 }
 
 impl<'a> Planner<'a> {
+    fn new(
+        arm: &'a dyn ArmModel,
+        s: &'a PlanSettings,
+        joints: Joints,
+        pose: Option<ToolPose>,
+    ) -> Self {
+        Planner {
+            switch: false,
+            arm,
+            s,
+            ops: Vec::new(),
+            joints,
+            pose,
+        }
+    }
+
     fn solve(&self, pose: &ToolPose, what: &'static str) -> Result<Joints, PlanError> {
         let p = pose.position;
         let w = &self.s.workspace;
@@ -297,14 +313,7 @@ impl<'a> Planner<'a> {
         let steps = ((dyaw.abs() / self.s.yaw_step).ceil() as usize)
             .max((dist / 0.02).ceil() as usize)
             .max(1);
-        let mut probe = Planner {
-            switch: false,
-            arm: self.arm,
-            s: self.s,
-            ops: Vec::new(),
-            joints: *q,
-            pose: None,
-        };
+        let mut probe = Planner::new(self.arm, self.s, *q, None);
         let at = |f: f64| ToolPose {
             position: from.position + (to.position - from.position) * f,
             yaw: from.yaw + dyaw * f,
@@ -383,14 +392,7 @@ pub fn plan_grasp(
     let mut first_err = None;
     for offset in [0.0, PI] {
         let yaw = wrap_angle(grasp.orientation + offset);
-        let mut pl = Planner {
-            switch: false,
-            arm,
-            s,
-            ops: Vec::new(),
-            joints: state.joints,
-            pose: state.pose,
-        };
+        let mut pl = Planner::new(arm, s, state.joints, state.pose);
         // The free approach may change configuration; nothing after it may.
         pl.switch = true;
         let above = pl.go(
@@ -470,14 +472,7 @@ pub fn plan_move(
     if !state.holding {
         return Err(PlanError::NothingHeld);
     }
-    let mut pl = Planner {
-        switch: false,
-        arm,
-        s,
-        ops: Vec::new(),
-        joints: state.joints,
-        pose: state.pose,
-    };
+    let mut pl = Planner::new(arm, s, state.joints, state.pose);
     let yaw0 = state
         .pose
         .map(|p| p.yaw)
@@ -582,13 +577,10 @@ pub fn plan_drop(
     arm: &dyn ArmModel,
     s: &PlanSettings,
 ) -> Result<(ArmPlan, ArmState), PlanError> {
-    let mut pl = Planner {
-        switch: false,
-        arm,
-        s,
-        ops: vec![ArmOp::Open],
-        joints: state.joints,
-        pose: state.pose,
+    let mut pl = {
+        let mut p = Planner::new(arm, s, state.joints, state.pose);
+        p.ops.push(ArmOp::Open);
+        p
     };
     if let Some(p) = state.pose {
         pl.go(
