@@ -4,76 +4,11 @@
 
 mod gui_common;
 
-use egui::{Event, Modifiers, PointerButton, Pos2, Vec2};
-use egui_kittest::Harness;
-use egui_kittest::kittest::Queryable;
-use gui_common::{Log, connector, figure2_frame, rope_pixel};
+use egui::Modifiers;
+use gui_common::window::{click_image, harness, lines, press, settle};
+use gui_common::{Log, figure2_frame, rope_pixel};
 use knotwork::geometry::{P2, V2};
-use knotwork::gui::dialogs::ScriptedDialogs;
-use knotwork::gui::{AppOptions, Connectors, Mode, Settings, WorkbenchApp};
-use std::time::Duration;
-
-fn harness(mode: Mode, log: &Log) -> Harness<'static, WorkbenchApp> {
-    let ctx = egui::Context::default();
-    let app = WorkbenchApp::new(
-        &ctx,
-        AppOptions {
-            settings: Settings {
-                mode,
-                ..Settings::default()
-            },
-            connectors: Connectors::default(),
-            initial: Some(connector(log.clone())),
-            image: None,
-            program: None,
-            session: None,
-            screenshot: None,
-            dialogs: Box::new(ScriptedDialogs::default()),
-            setup: None,
-        },
-    );
-    let mut h = Harness::builder()
-        .with_size(Vec2::new(1360.0, 860.0))
-        .build_ui_state(|ui, app: &mut WorkbenchApp| app.draw(ui), app);
-    settle(&mut h);
-    h
-}
-
-/// Lets a frame take the input, waits for the cell to answer, then runs until quiet.
-fn settle(h: &mut Harness<'static, WorkbenchApp>) {
-    h.step();
-    assert!(h.state_mut().model.wait_idle(Duration::from_secs(5)));
-    h.run();
-}
-
-fn press(h: &mut Harness<'static, WorkbenchApp>, label: &str) {
-    h.get_by_label(label).click();
-    settle(h);
-}
-
-/// A click on the camera image at pixel `px`.
-fn click_image(h: &mut Harness<'static, WorkbenchApp>, px: P2) {
-    let pos: Pos2 = h.state().image_to_screen(px).expect("the image is shown");
-    h.event(Event::PointerMoved(pos));
-    for pressed in [true, false] {
-        h.event(Event::PointerButton {
-            pos,
-            button: PointerButton::Primary,
-            pressed,
-            modifiers: Modifiers::NONE,
-        });
-    }
-    settle(h);
-}
-
-fn lines(h: &Harness<'static, WorkbenchApp>) -> Vec<String> {
-    h.state()
-        .model
-        .program_text()
-        .lines()
-        .map(String::from)
-        .collect()
-}
+use knotwork::gui::Mode;
 
 #[test]
 fn clicking_near_the_rope_prints_a_grasp() {
@@ -167,4 +102,62 @@ fn the_mode_buttons_and_shortcuts_switch_modes() {
     h.key_press(egui::Key::Escape);
     settle(&mut h);
     assert_eq!(h.state().model.pointing, knotwork::gui::Pointing::Idle);
+}
+
+#[test]
+fn a_session_recorded_by_run_replays_in_the_window() {
+    use knotwork::session::{CellSettings, CommandRecord, Session};
+    let root = tempfile::tempdir().unwrap();
+    // Recorded as `knotwork run --session demo` records it: one format for both.
+    let mut s = Session::create(
+        root.path(),
+        Some("demo"),
+        CellSettings::Simulated {
+            seed: 1,
+            rope: "nylon-6mm".into(),
+        },
+        None,
+        "create\ngrasp 0 .5\ncreate\n",
+    )
+    .unwrap();
+    let f = figure2_frame();
+    let mut dark = f.image.clone();
+    dark.pixels_mut().for_each(|p| p.0 = [0, 0, 0]);
+    let record = |s: &mut Session, index: usize, text: &str, frame: Option<String>| {
+        s.record(CommandRecord {
+            index,
+            text: text.into(),
+            clicks: vec![],
+            started: 0.0,
+            finished: 1.0,
+            outcome: "ok".into(),
+            preview: false,
+            frame,
+            gauss_code: None,
+            transcript: vec![],
+        })
+        .unwrap();
+    };
+    let first = s.add_frame(&f.image).unwrap();
+    record(&mut s, 1, "create", Some(first));
+    record(&mut s, 2, "grasp 0 .5", None);
+    let second = s.add_frame(&dark).unwrap();
+    record(&mut s, 3, "create", Some(second));
+
+    let log = Log::default();
+    let mut h = harness(Mode::Execute, &log);
+    h.state_mut().open_replay(&root.path().join("demo"));
+    settle(&mut h);
+    let replay = h.state().replay.as_ref().expect("the session opened");
+    assert_eq!(replay.session.data.commands.len(), 3);
+    assert_eq!((replay.at, replay.frame_shown), (0, Some(0)));
+    press(&mut h, "next command >");
+    press(&mut h, "next command >");
+    let replay = h.state().replay.as_ref().unwrap();
+    assert_eq!(
+        (replay.at, replay.frame_shown),
+        (2, Some(1)),
+        "the third command shows the frame it took"
+    );
+    assert!(h.state().model.last_error.is_none());
 }

@@ -5,9 +5,9 @@ mod gui_common;
 
 use gui_common::{Log, connector, figure2_frame, rope_pixel};
 use knotwork::geometry::P2;
-use knotwork::gui::session::load_session;
 use knotwork::gui::{Connectors, Mode, Model, Pointing, Settings};
 use knotwork::lang::parametric::Direction;
+use knotwork::session::Session;
 use std::time::Duration;
 
 fn connected(mode: Mode) -> (Model, Log) {
@@ -242,11 +242,19 @@ fn a_session_records_commands_and_frames_and_a_damaged_one_is_reported() {
     m.wait_idle(Duration::from_secs(5));
     m.create();
     m.wait_idle(Duration::from_secs(5));
-    let s = load_session(&dir.path().join("fig8")).expect("session.json");
+    let s = Session::open(&dir.path().join("fig8"))
+        .expect("session.json")
+        .data;
     assert_eq!(s.program, "grasp 0 .5\ncreate\n");
     assert_eq!(s.commands.len(), 2);
     assert_eq!(s.commands[0].clicks.len(), 1);
-    assert_eq!(s.commands[0].result.as_deref(), Some("ok"));
+    assert_eq!(s.commands[0].outcome, "ok");
+    assert_eq!(s.commands[1].gauss_code.as_deref(), Some(""));
+    assert_eq!(
+        s.commands[1].frame.as_deref(),
+        Some("frames/001.png"),
+        "create's record names the frame it took"
+    );
     assert_eq!(s.frames, vec!["frames/000.png", "frames/001.png"]);
     assert!(dir.path().join("fig8/frames/001.png").exists());
 

@@ -232,7 +232,7 @@ fn run_all(
             let ex = result.as_ref().ok();
             let frame = ex
                 .and_then(|e| e.frame.as_ref())
-                .and_then(|f| s.save_frame(index, &f.image).ok());
+                .and_then(|f| s.add_frame(&f.image).ok());
             let gauss_code = ex
                 .and_then(|e| e.frame.as_ref())
                 .map(|f| f.graph.gauss_code());
@@ -248,6 +248,7 @@ fn run_all(
                 started,
                 finished: now(),
                 outcome,
+                preview: false,
                 frame,
                 gauss_code,
                 transcript,

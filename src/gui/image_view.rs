@@ -84,13 +84,37 @@ fn square(painter: &egui::Painter, c: Pos2, filled: bool, colour: Color32) {
     }
 }
 
+/// A boxed label centred at `at`, shifted inward where it would stick out of the visible
+/// area (the standing end enters at the image border, so its label would be cut in half).
 fn label(painter: &egui::Painter, at: Pos2, text: &str, colour: Color32) {
     let galley = painter.layout_no_wrap(text.to_string(), FontId::proportional(13.0), colour);
-    let rect = Align2::CENTER_CENTER
-        .anchor_size(at, galley.size())
-        .expand(2.0);
+    let rect = keep_inside(
+        Align2::CENTER_CENTER
+            .anchor_size(at, galley.size())
+            .expand(2.0),
+        painter.clip_rect(),
+    );
     painter.rect_filled(rect, 3.0, Color32::from_black_alpha(190));
     painter.galley(rect.min + vec2(2.0, 2.0), galley, colour);
+}
+
+/// `rect` moved (not resized) to lie inside `area` where it fits; centred where it does not.
+fn keep_inside(rect: egui::Rect, area: egui::Rect) -> egui::Rect {
+    let shift = |lo: f32, hi: f32, min: f32, max: f32| {
+        if hi - lo > max - min {
+            (min + max - lo - hi) / 2.0
+        } else if lo < min {
+            min - lo
+        } else if hi > max {
+            max - hi
+        } else {
+            0.0
+        }
+    };
+    rect.translate(vec2(
+        shift(rect.min.x, rect.max.x, area.min.x, area.max.x),
+        shift(rect.min.y, rect.max.y, area.min.y, area.max.y),
+    ))
 }
 
 /// The screen points of a segment's contour.
@@ -380,5 +404,30 @@ pub fn show(
         && let Some(pos) = response.interact_pointer_pos()
     {
         model.click_image(t.to_image(pos));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::keep_inside;
+    use egui::{Rect, pos2};
+
+    #[test]
+    fn labels_are_moved_inside_the_visible_area() {
+        let area = Rect::from_min_max(pos2(0.0, 0.0), pos2(100.0, 50.0));
+        let cut_left = Rect::from_min_max(pos2(-20.0, 10.0), pos2(30.0, 20.0));
+        assert_eq!(
+            keep_inside(cut_left, area),
+            Rect::from_min_max(pos2(0.0, 10.0), pos2(50.0, 20.0))
+        );
+        let cut_bottom_right = Rect::from_min_max(pos2(90.0, 45.0), pos2(110.0, 55.0));
+        assert_eq!(
+            keep_inside(cut_bottom_right, area),
+            Rect::from_min_max(pos2(80.0, 40.0), pos2(100.0, 50.0))
+        );
+        let inside = Rect::from_min_max(pos2(10.0, 10.0), pos2(20.0, 20.0));
+        assert_eq!(keep_inside(inside, area), inside);
+        let too_wide = Rect::from_min_max(pos2(-10.0, 0.0), pos2(130.0, 10.0));
+        assert_eq!(keep_inside(too_wide, area).center().x, 50.0);
     }
 }

@@ -7,7 +7,7 @@
 //! - [`worker`]: the thread that owns the `Box<dyn Workcell>`, so the window never waits on
 //!   the serial line;
 //! - [`view`], [`image_view`]: drawing; [`dialogs`]: file dialogs behind a trait;
-//! - [`session`]: recorded sessions (sessions/NAME/session.json + frames/NNN.png).
+//! - sessions are recorded through the core's [`crate::session`] (one format for `run` and the GUI).
 //!
 //! To plug in a cell, pass a [`Connector`] as `AppOptions::initial` and factories in
 //! [`Connectors`]; see [`run`].
@@ -15,7 +15,6 @@
 pub mod dialogs;
 pub mod image_view;
 pub mod model;
-pub mod session;
 pub mod view;
 pub mod worker;
 

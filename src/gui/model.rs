@@ -3,7 +3,6 @@
 //! status line, and the handle on the worker thread that owns the cell. The views only draw
 //! this and call its methods, so every behaviour here is testable without a window.
 
-use super::session::{CommandRecord, SessionRecorder};
 use super::worker::{CellState, Connector, Reply, Request, Worker};
 use crate::camera::Camera;
 use crate::cell::{Frame, Preview};
@@ -11,6 +10,7 @@ use crate::geometry::{P2, top};
 use crate::lang::parametric::{Command, Direction, Program, parse};
 use crate::lang::{Diagnostic, Severity};
 use crate::motion::{Bound, Held, bind, synthesize_grasp, synthesize_move};
+use crate::session::{CellSettings, CommandRecord, Session};
 use serde::{Deserialize, Serialize};
 use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
@@ -151,7 +151,7 @@ pub struct Model {
     pub step: usize,
     /// Every command made or run, with its source clicks, for the session.
     pub records: Vec<CommandRecord>,
-    recorder: Option<SessionRecorder>,
+    recorder: Option<Session>,
     /// Factories for the connection panel (the lead plugs in the simulated and serial cells).
     simulated: Option<Box<dyn Fn() -> Connector>>,
     serial: Option<SerialFactory>,
@@ -316,7 +316,7 @@ impl Model {
 
     fn set_frame(&mut self, frame: Frame) {
         if let Some(r) = self.recorder.as_mut()
-            && let Err(e) = r.add_frame(&frame)
+            && let Err(e) = r.add_frame(&frame.image)
         {
             self.last_error = Some(format!("session: {e}"));
         }
@@ -580,12 +580,23 @@ impl Model {
             self.set_program_text(text, false);
             self.step = self.statements().len();
         }
-        let mut record = CommandRecord::new(&command, &clicks, self.settings.mode);
-        record.frame = self
-            .recorder
-            .as_ref()
-            .and_then(|r| r.frame_count().checked_sub(1));
-        self.records.push(record);
+        let started = crate::session::now();
+        let preview = self.settings.mode == Mode::Preview;
+        self.records.push(CommandRecord {
+            index: self.records.len() + 1,
+            text: command.to_string(),
+            clicks: clicks.iter().map(|p| [p.x, p.y]).collect(),
+            started,
+            finished: started,
+            outcome: if preview { "preview" } else { "running" }.into(),
+            preview,
+            frame: self
+                .recorder
+                .as_ref()
+                .and_then(|r| r.data.frames.last().cloned()),
+            gauss_code: None,
+            transcript: Vec::new(),
+        });
         // Synthesis needs the held point after this command whatever the mode; bind locally.
         if let Some(frame) = &self.frame
             && let Ok(b) = bind(&command, &frame.graph, self.held.as_ref())
@@ -695,9 +706,11 @@ impl Model {
             } => {
                 self.running = None;
                 let ok = result.is_ok();
+                let mut took = None;
                 match result {
                     Ok(ex) => {
                         if let Some(f) = ex.frame {
+                            took = Some(f.graph.gauss_code());
                             self.set_frame(f);
                         }
                         self.info = Some(format!("done: `{command}`"));
@@ -710,8 +723,26 @@ impl Model {
                 if state.description.is_some() {
                     self.absorb(state);
                 }
-                if let Some(rec) = self.records.iter_mut().rev().find(|r| r.result.is_none()) {
-                    rec.finish(ok, self.last_error.clone());
+                let last_frame = self
+                    .recorder
+                    .as_ref()
+                    .and_then(|r| r.data.frames.last().cloned());
+                if let Some(rec) = self
+                    .records
+                    .iter_mut()
+                    .rev()
+                    .find(|r| r.outcome == "running")
+                {
+                    rec.finished = crate::session::now();
+                    rec.outcome = if ok {
+                        "ok".into()
+                    } else {
+                        format!("error: {}", self.last_error.clone().unwrap_or_default())
+                    };
+                    if took.is_some() {
+                        rec.gauss_code = took;
+                        rec.frame = last_frame;
+                    }
                 }
                 self.save_session();
                 if ok && let Some(next) = self.queue.pop_front() {
@@ -854,7 +885,12 @@ impl Model {
         } else {
             self.settings.program_text.clone()
         };
-        match super::session::write_atomic(path, text.as_bytes()) {
+        if let Some(dir) = path.parent().filter(|p| !p.as_os_str().is_empty())
+            && let Err(e) = std::fs::create_dir_all(dir)
+        {
+            return self.error(format!("could not write {}: {e}", path.display()));
+        }
+        match crate::session::write_atomically(path, text.as_bytes()) {
             Ok(()) => {
                 if !canonical {
                     self.settings.program_path = Some(path.display().to_string());
@@ -934,19 +970,27 @@ impl Model {
 
     // ----- sessions ---------------------------------------------------------------------
 
-    /// Starts recording a new session under `settings.sessions_dir`.
+    /// Records the session in `settings.sessions_dir/NAME/`, continuing the one there if
+    /// there is one (its commands are kept); a damaged one is reported and left alone.
     pub fn start_session(&mut self, name: &str) {
-        let dir = PathBuf::from(&self.settings.sessions_dir).join(name);
-        match SessionRecorder::create(&dir) {
+        let root = PathBuf::from(&self.settings.sessions_dir);
+        let camera = self.frame.as_ref().map(|f| f.camera.clone());
+        match Session::open_or_create(
+            &root,
+            name,
+            self.cell_settings(),
+            camera,
+            &self.settings.program_text,
+        ) {
             Ok(mut r) => {
                 if let Some(f) = &self.frame
-                    && let Err(e) = r.add_frame(f)
+                    && let Err(e) = r.add_frame(&f.image)
                 {
                     self.error(format!("session: {e}"));
                 }
-                self.info = Some(format!("recording the session in {}", dir.display()));
+                self.info = Some(format!("recording the session in {}", r.dir.display()));
+                self.records = r.data.commands.clone();
                 self.recorder = Some(r);
-                self.records.clear();
                 self.save_session();
             }
             Err(e) => self.error(format!("session: {e}")),
@@ -954,25 +998,33 @@ impl Model {
     }
 
     pub fn session_dir(&self) -> Option<&Path> {
-        self.recorder.as_ref().map(|r| r.dir())
+        self.recorder.as_ref().map(|r| r.dir.as_path())
+    }
+
+    fn cell_settings(&self) -> CellSettings {
+        CellSettings::Described {
+            description: match &self.connection {
+                Connection::Connected(d) => d.clone(),
+                _ => "not connected".into(),
+            },
+        }
     }
 
     fn save_session(&mut self) {
+        let cell = self.cell_settings();
         let Some(r) = self.recorder.as_mut() else {
             return;
         };
-        let camera = self.frame.as_ref().map(|f| f.camera.clone());
-        let cell = match &self.connection {
-            Connection::Connected(d) => Some(d.clone()),
-            _ => None,
-        };
-        if let Err(e) = r.save(
-            &self.settings.program_text,
-            &self.records,
-            &self.transcript,
-            camera,
-            cell,
-        ) {
+        if let Some(f) = &self.frame {
+            r.data.camera = Some(f.camera.clone());
+        }
+        if matches!(self.connection, Connection::Connected(_)) {
+            r.data.cell = cell;
+        }
+        r.data.program = self.settings.program_text.clone();
+        r.data.commands = self.records.clone();
+        r.data.transcript = self.transcript.clone();
+        if let Err(e) = r.save() {
             self.last_error = Some(format!("session: {e}"));
         }
     }

@@ -5,11 +5,11 @@
 use super::dialogs::Dialogs;
 use super::image_view::{self, ImageView};
 use super::model::{Connection, Connectors, Mode, Model, Pointing, Settings};
-use super::session::{SessionFile, load_frame, load_session};
 use super::worker::Connector;
 use crate::geometry::P2;
 use crate::lang::Severity;
 use crate::lang::parametric::Direction;
+use crate::session::Session;
 use egui::{Color32, Key, KeyboardShortcut, Modifiers, RichText};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
@@ -63,9 +63,8 @@ pub type Setup = Box<dyn FnOnce(&mut Model) + Send>;
 
 /// A recorded session opened for replay.
 pub struct Replay {
-    pub dir: PathBuf,
-    pub file: SessionFile,
-    /// Index into `file.commands` being shown.
+    pub session: Session,
+    /// Index into the session's commands being shown.
     pub at: usize,
     pub frame_shown: Option<usize>,
 }
@@ -134,7 +133,7 @@ impl WorkbenchApp {
             dialogs: options.dialogs,
             texture: None,
             typed_path,
-            session_name: default_session_name(),
+            session_name: String::new(),
             replay_path: String::new(),
             replay: None,
             baud_text,
@@ -161,7 +160,7 @@ impl WorkbenchApp {
         }
         let replay_image = self.replay.as_ref().and_then(|r| {
             let idx = r.frame_shown?;
-            load_frame(&r.dir, r.file.frames.get(idx)?).ok()
+            r.session.load_frame(r.session.data.frames.get(idx)?).ok()
         });
         let img = replay_image.as_ref().or(self.model.image());
         self.texture = img.map(|img| {
@@ -472,10 +471,12 @@ impl WorkbenchApp {
             ui.label(format!("zoom {:.0}%", self.view.zoom * 100.0));
         });
         if let Some(f) = self.model.frame() {
+            let (n, k) = (f.graph.segment_count(), f.graph.crossings.len());
+            let plural = |n: usize| if n == 1 { "" } else { "s" };
             ui.label(format!(
-                "{} segments, {} crossings",
-                f.graph.segment_count(),
-                f.graph.crossings.len()
+                "{n} segment{}, {k} crossing{}",
+                plural(n),
+                plural(k)
             ));
             let code = f.graph.gauss_code();
             if !code.is_empty() {
@@ -492,11 +493,24 @@ impl WorkbenchApp {
             None => {
                 ui.horizontal(|ui| {
                     let l = ui.label("name");
-                    ui.add(egui::TextEdit::singleline(&mut self.session_name).desired_width(120.0))
-                        .labelled_by(l.id);
-                    if ui.button("record").clicked() {
-                        let name = self.session_name.trim().to_string();
-                        if name.is_empty() || name.contains(['/', '\\']) {
+                    ui.add(
+                        egui::TextEdit::singleline(&mut self.session_name)
+                            .hint_text("run-<time>")
+                            .desired_width(120.0),
+                    )
+                    .labelled_by(l.id);
+                    if ui
+                        .button("record")
+                        .on_hover_text("Record every command and frame in sessions/NAME/")
+                        .clicked()
+                    {
+                        let typed = self.session_name.trim();
+                        let name = if typed.is_empty() {
+                            default_session_name()
+                        } else {
+                            typed.to_string()
+                        };
+                        if name.contains(['/', '\\']) || name == ".." || name == "." {
                             self.model.last_error =
                                 Some("a session name is one folder name, e.g. fig8-1".into());
                         } else {
@@ -531,8 +545,9 @@ impl WorkbenchApp {
 
     /// Opens a recorded session to replay its frames and commands.
     pub fn open_replay(&mut self, dir: &Path) {
-        match load_session(dir) {
-            Ok(file) => {
+        match Session::open(dir) {
+            Ok(session) => {
+                let file = &session.data;
                 self.model.info = Some(format!(
                     "replaying {} ({} commands, {} frames)",
                     dir.display(),
@@ -545,8 +560,7 @@ impl WorkbenchApp {
                     Some(0)
                 };
                 self.replay = Some(Replay {
-                    dir: dir.to_path_buf(),
-                    file,
+                    session,
                     at: 0,
                     frame_shown,
                 });
@@ -560,13 +574,11 @@ impl WorkbenchApp {
         let Some(r) = self.replay.as_mut() else {
             return;
         };
-        let n = r.file.commands.len();
+        let n = r.session.data.commands.len();
         ui.label(format!("command {} of {n}", (r.at + 1).min(n)));
-        if let Some(c) = r.file.commands.get(r.at) {
-            ui.monospace(&c.command);
-            if let Some(res) = &c.result {
-                ui.label(res);
-            }
+        if let Some(c) = r.session.data.commands.get(r.at) {
+            ui.monospace(&c.text);
+            ui.label(&c.outcome);
         }
         let mut changed = false;
         ui.horizontal(|ui| {
@@ -591,7 +603,12 @@ impl WorkbenchApp {
         });
         if changed {
             // Show the frame that was current for this command.
-            let f = r.file.commands.get(r.at).and_then(|c| c.frame);
+            let data = &r.session.data;
+            let f = data
+                .commands
+                .get(r.at)
+                .and_then(|c| c.frame.as_ref())
+                .and_then(|rel| data.frames.iter().position(|f| f == rel));
             if f.is_some() {
                 r.frame_shown = f;
             }
@@ -780,9 +797,10 @@ impl WorkbenchApp {
             }
         }
         ui.separator();
+        let lines = self.model.transcript.len();
         egui::CollapsingHeader::new(format!(
-            "transcript ({} lines)",
-            self.model.transcript.len()
+            "transcript ({lines} line{})",
+            if lines == 1 { "" } else { "s" }
         ))
         .id_salt("transcript")
         .show(ui, |ui| {
@@ -834,7 +852,7 @@ fn default_session_name() -> String {
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs())
         .unwrap_or(0);
-    format!("session-{secs}")
+    format!("run-{secs}")
 }
 
 fn save_color_image(img: &egui::ColorImage, path: &Path) -> Result<(), String> {

@@ -13,9 +13,20 @@ use std::path::{Path, PathBuf};
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum CellSettings {
-    Simulated { seed: u64, rope: String },
-    Serial { port: String, baud: u32 },
+    Simulated {
+        seed: u64,
+        rope: String,
+    },
+    Serial {
+        port: String,
+        baud: u32,
+    },
     DryRun,
+    /// A cell as it described itself (the workbench connects through factories and keeps the
+    /// cell's own words), or none yet.
+    Described {
+        description: String,
+    },
 }
 
 /// One command as it ran.
@@ -31,8 +42,12 @@ pub struct CommandRecord {
     /// Seconds since the Unix epoch.
     pub started: f64,
     pub finished: f64,
-    /// `ok` or the error in words.
+    /// `ok`, `error: …` in words, `preview` (made in Preview, nothing sent) or `running`
+    /// (the cell had not answered when the file was written).
     pub outcome: String,
+    /// Made in the workbench's Preview mode: nothing went on the line.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub preview: bool,
     /// The frame a `create` took, relative to the session folder.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub frame: Option<String>,
@@ -56,6 +71,12 @@ pub struct SessionData {
     /// The program being run or built, as text.
     pub program: String,
     pub commands: Vec<CommandRecord>,
+    /// Every frame taken, in order, relative to the session folder (`frames/NNN.png`).
+    #[serde(default)]
+    pub frames: Vec<String>,
+    /// The whole controller transcript, where it was not kept per command.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub transcript: Vec<String>,
 }
 
 /// Why a session could not be opened or written.
@@ -136,6 +157,8 @@ impl Session {
                 camera,
                 program: program.into(),
                 commands: Vec::new(),
+                frames: Vec::new(),
+                transcript: Vec::new(),
             },
         };
         s.save()?;
@@ -182,13 +205,27 @@ impl Session {
         })
     }
 
-    /// Saves a frame as `frames/NNN.png` (NNN = the command's index) and returns its relative path.
-    pub fn save_frame(
-        &self,
-        index: usize,
-        image: &image::RgbImage,
-    ) -> Result<String, SessionError> {
-        let rel = format!("frames/{index:03}.png");
+    /// Continues the session in `root/NAME/` if there is one (a damaged one is an error and is
+    /// left alone), else starts it: the workbench records into one folder across restarts.
+    pub fn open_or_create(
+        root: &Path,
+        name: &str,
+        cell: CellSettings,
+        camera: Option<Camera>,
+        program: &str,
+    ) -> Result<Session, SessionError> {
+        let dir = root.join(name);
+        if dir.join("session.json").exists() {
+            Session::open(&dir)
+        } else {
+            Session::create(root, Some(name), cell, camera, program)
+        }
+    }
+
+    /// Saves the next frame as `frames/NNN.png` (NNN counts frames from 000), lists it in
+    /// `frames` and returns its path relative to the session folder.
+    pub fn add_frame(&mut self, image: &image::RgbImage) -> Result<String, SessionError> {
+        let rel = format!("frames/{:03}.png", self.data.frames.len());
         let path = self.dir.join(&rel);
         let mut bytes = Vec::new();
         image
@@ -200,10 +237,16 @@ impl Session {
                 path: path.display().to_string(),
                 source: std::io::Error::other(e),
             })?;
+        std::fs::create_dir_all(self.dir.join("frames")).map_err(|source| SessionError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
         write_atomically(&path, &bytes).map_err(|source| SessionError::Io {
             path: path.display().to_string(),
             source,
         })?;
+        self.data.frames.push(rel.clone());
+        self.save()?;
         Ok(rel)
     }
 
@@ -245,8 +288,9 @@ mod tests {
         )
         .unwrap();
         let img = image::RgbImage::from_pixel(8, 6, image::Rgb([10, 20, 30]));
-        let frame = s.save_frame(1, &img).unwrap();
-        assert_eq!(frame, "frames/001.png");
+        let frame = s.add_frame(&img).unwrap();
+        assert_eq!(frame, "frames/000.png");
+        assert_eq!(s.data.frames, vec!["frames/000.png"]);
         s.record(CommandRecord {
             index: 1,
             text: "create".into(),
@@ -254,6 +298,7 @@ mod tests {
             started: 1.0,
             finished: 2.0,
             outcome: "ok".into(),
+            preview: false,
             frame: Some(frame.clone()),
             gauss_code: Some(String::new()),
             transcript: vec!["> WHERE".into()],
@@ -263,9 +308,14 @@ mod tests {
         assert_eq!(back.data, s.data);
         assert_eq!(back.load_frame(&frame).unwrap(), img);
         assert!(matches!(
-            Session::create(root.path(), Some("demo"), cell, None, ""),
+            Session::create(root.path(), Some("demo"), cell.clone(), None, ""),
             Err(SessionError::Exists { .. })
         ));
+        let again = Session::open_or_create(root.path(), "demo", cell, None, "").unwrap();
+        assert_eq!(
+            again.data, s.data,
+            "an existing session is continued, not replaced"
+        );
     }
 
     #[test]

@@ -11,6 +11,8 @@ use knotwork::lang::parametric::Command;
 use knotwork::motion::{Bound, Held, bind};
 use std::sync::{Arc, Mutex};
 
+pub mod window;
+
 pub type Log = Arc<Mutex<Vec<String>>>;
 
 pub fn figure2_frame() -> Frame {
