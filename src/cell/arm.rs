@@ -73,6 +73,9 @@ pub struct ArmWorkcell {
     camera: Camera,
     calibration: Calibration,
     frame: Option<Frame>,
+    /// The last image taken, even when vision could not trace it (kept for the session, so
+    /// the user sees what the camera saw when `create` failed).
+    last_capture: Option<image::RgbImage>,
     held: Option<Held>,
     description: String,
     /// Held point, arm state and plans of the commands previewed since the last execute, so a
@@ -194,6 +197,7 @@ impl ArmWorkcell {
             camera,
             eyes,
             frame: None,
+            last_capture: None,
             held: None,
             description,
             preview_chain: None,
@@ -238,8 +242,14 @@ impl ArmWorkcell {
         }
     }
 
+    /// The last image the camera took, traced or not.
+    pub fn last_capture(&self) -> Option<&image::RgbImage> {
+        self.last_capture.as_ref()
+    }
+
     fn create(&mut self) -> Result<Executed, CellError> {
         let (image, depth) = self.capture()?;
+        self.last_capture = Some(image.clone());
         let traced = crate::vision::trace(&image, depth.as_ref(), &self.calibration)
             .map_err(|e| CellError(format!("vision: {e}")))?;
         let frame = Frame {
@@ -302,15 +312,20 @@ impl ArmWorkcell {
     ) -> Result<Executed, CellError> {
         self.preview_chain = None;
         if *command == Command::Create {
-            return self.create();
+            // The hand first leaves the camera's view (when it is empty and can).
+            let (p, st) = plan(&Bound::Create, None, &self.state, &self.arm, &self.settings)
+                .map_err(cell_err)?;
+            let before = self.client.transcript().entries.len();
+            self.send(&p)?;
+            self.state = st;
+            let mut ex = self.create()?;
+            ex.transcript = self.transcript_since(before);
+            return Ok(ex);
         }
         let (bound, p, st) = self.plan_command(command, next)?;
         let before = self.client.transcript().entries.len();
         let sent = self.send(&p);
-        let transcript: Vec<String> = self.client.transcript().entries[before..]
-            .iter()
-            .map(|e| format!("{:?} {}", e.dir, e.text.trim_end()))
-            .collect();
+        let transcript = self.transcript_since(before);
         sent?;
         self.held = bound.held_after(self.held);
         self.state = st;
@@ -319,6 +334,14 @@ impl ArmWorkcell {
             transcript,
             frame: None,
         })
+    }
+
+    /// The line's traffic since entry `before`, one line an exchange.
+    fn transcript_since(&self, before: usize) -> Vec<String> {
+        self.client.transcript().entries[before..]
+            .iter()
+            .map(|e| format!("{:?} {}", e.dir, e.text.trim_end()))
+            .collect()
     }
 
     fn send(&mut self, p: &ArmPlan) -> Result<(), CellError> {
@@ -533,7 +556,10 @@ impl ArmWorkcell {
         let cmds: Vec<&Command> = program.commands().collect();
         for (i, c) in cmds.iter().enumerate() {
             if **c == Command::Create {
-                out.push((None, ArmPlan::default()));
+                let (p, st) = plan(&Bound::Create, None, &state, &self.arm, &self.settings)
+                    .map_err(|e| (i, cell_err(e)))?;
+                state = st;
+                out.push((None, p));
                 continue;
             }
             let b = bind(c, &frame.graph, held.as_ref()).map_err(|e| (i, cell_err(e)))?;

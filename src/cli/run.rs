@@ -256,6 +256,21 @@ fn run_all(
         }
         started = now();
     });
+    // A `create` whose image vision could not trace: keep the image in the session anyway.
+    if outcome.failure.is_some()
+        && let Some(s) = session
+        && let Some(img) = cell.last_capture()
+        && s.data
+            .commands
+            .last()
+            .is_some_and(|c| c.text == "create" && c.frame.is_none())
+        && let Ok(rel) = s.add_frame(img)
+    {
+        if let Some(c) = s.data.commands.last_mut() {
+            c.frame = Some(rel);
+        }
+        let _ = s.save();
+    }
     if let Some((i, line, e)) = outcome.failure {
         return Err(match program.statements.get(i) {
             Some(st) if line > 0 => CliError::rejected(format!(

@@ -148,17 +148,41 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
 
 /// A failure's kind, for the tally: what went wrong, not where.
 fn failure_kind(message: &str) -> &'static str {
-    if message.contains("reach") {
+    // Vision first: its messages say "does not reach the image border".
+    if message.starts_with("vision") {
+        "vision"
+    } else if message.contains("reach") {
         "out of the arm's reach"
     } else if message.contains("outside the workspace") {
         "outside the workspace box"
     } else if message.contains("past its limit") || message.contains("wrist range") {
         "joint limit"
-    } else if message.starts_with("vision") || message.contains("image") {
+    } else if message.contains("image") {
         "vision"
     } else if message.contains("segment") {
         "segment missing (the rope's structure changed)"
     } else {
         "controller or line"
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::failure_kind;
+
+    #[test]
+    fn failure_kinds_name_the_cause() {
+        assert_eq!(
+            failure_kind("vision: the rope does not reach the image border, so ..."),
+            "vision"
+        );
+        assert_eq!(
+            failure_kind("command 3 (line 4): the grasp point is out of the arm's reach"),
+            "out of the arm's reach"
+        );
+        assert_eq!(
+            failure_kind("`grasp` refers to segment 2, but the rope has 1 segment"),
+            "segment missing (the rope's structure changed)"
+        );
     }
 }

@@ -143,6 +143,11 @@ pub struct PlanSettings {
     pub workspace: Workspace,
     /// Largest wrist turn between two checked poses (rad).
     pub yaw_step: f64,
+    /// Where the empty hand may wait while the camera takes an image (the nearer reachable
+    /// one is used): out of the camera's view at that height, on the arm's side of the table.
+    /// Fingers left over the rope after a drop hide it and can cut its silhouette in two.
+    /// `None`: the hand stays where it is.
+    pub camera_clear: Option<[P3; 2]>,
 }
 
 impl Default for PlanSettings {
@@ -153,6 +158,8 @@ impl Default for PlanSettings {
             carry_height: 0.10,
             workspace: Workspace::default(),
             yaw_step: 10f64.to_radians(),
+            // At 0.4 m (the fingers' tops) the 1.5 m-high camera sees |x| ≤ 0.33 m.
+            camera_clear: Some([P3::new(0.40, -0.28, 0.30), P3::new(-0.40, -0.28, 0.30)]),
         }
     }
 }
@@ -606,6 +613,64 @@ pub fn plan_drop(
     ))
 }
 
+/// Before an image: the empty hand rises clear of the rope and moves out of the camera's view
+/// (`camera_clear`). Holding the rope, or where that pose cannot be reached from here, the arm
+/// stays: an image with the hand in it is still better than no image.
+pub fn plan_create(state: &ArmState, arm: &dyn ArmModel, s: &PlanSettings) -> (ArmPlan, ArmState) {
+    let stay = (ArmPlan::default(), *state);
+    let (Some(places), Some(now)) = (s.camera_clear, state.pose) else {
+        return stay;
+    };
+    if state.holding || places.iter().any(|c| (now.position - c).norm() < 1e-6) {
+        return stay;
+    }
+    let mut order = places;
+    order.sort_by(|a, b| {
+        (now.position - a)
+            .norm()
+            .total_cmp(&(now.position - b).norm())
+    });
+    for clear in order {
+        let mut pl = Planner::new(arm, s, state.joints, state.pose);
+        let rise = ToolPose {
+            position: P3::new(
+                now.position.x,
+                now.position.y,
+                now.position.z.max(s.hover_height),
+            ),
+            yaw: now.yaw,
+        };
+        let risen = rise.position.z <= now.position.z + 1e-9
+            || pl
+                .go(rise, Interpolation::Straight, "rise clear of the rope")
+                .is_ok();
+        let away = ToolPose {
+            position: clear,
+            yaw: now.yaw,
+        };
+        if risen
+            && pl
+                .go(away, Interpolation::Joint, "move out of the camera's view")
+                .is_ok()
+        {
+            let st = ArmState {
+                joints: pl.joints,
+                pose: pl.pose,
+                holding: false,
+                yaw_offset: 0.0,
+            };
+            return (
+                ArmPlan {
+                    ops: pl.ops,
+                    regrasps: 0,
+                },
+                st,
+            );
+        }
+    }
+    stay
+}
+
 /// Plans any bound command; `upcoming_turn` as for [`plan_grasp`].
 pub fn plan(
     bound: &Bound,
@@ -618,7 +683,7 @@ pub fn plan(
         Bound::Grasp(r) => plan_grasp(r, upcoming_turn, state, arm, s),
         Bound::Move(m) => plan_move(m, state, arm, s),
         Bound::Drop(_) => plan_drop(state, arm, s),
-        Bound::Create => Ok((ArmPlan::default(), *state)),
+        Bound::Create => Ok(plan_create(state, arm, s)),
     }
 }
 
@@ -687,6 +752,47 @@ pub(crate) mod tests {
             rotation: rotation_deg.to_radians(),
             direction: Direction::Counterclockwise,
         }
+    }
+
+    #[test]
+    fn before_an_image_the_empty_hand_leaves_the_view_and_a_full_one_stays() {
+        let arm = ToyArm {
+            range: 200f64.to_radians(),
+        };
+        let s = PlanSettings::default();
+        let (_, holding) = plan_grasp(
+            &rope_point(0.1, 0.05, 0.0),
+            None,
+            &ArmState::at_home(&arm),
+            &arm,
+            &s,
+        )
+        .unwrap();
+        let (p, st) = plan_create(&holding, &arm, &s);
+        assert!(p.ops.is_empty(), "holding the rope, the arm stays");
+        assert_eq!(st, holding);
+
+        let (_, dropped) = plan_drop(&holding, &arm, &s).unwrap();
+        let (p, st) = plan_create(&dropped, &arm, &s);
+        let clear = st.pose.unwrap().position;
+        assert_eq!(
+            clear,
+            s.camera_clear.unwrap()[0],
+            "the nearer waiting place (the drop was right of centre)"
+        );
+        assert!(matches!(
+            p.ops.last(),
+            Some(ArmOp::Move {
+                what: "move out of the camera's view",
+                ..
+            })
+        ));
+        // Out of view: the camera (1.5 m up, 0.9 m × 0.675 m at the table) sees less the
+        // higher a thing is; 0.1 m above the tool point (the fingers' tops) too.
+        let half_view_x = 0.45 * (1.5 - (clear.z + 0.1)) / 1.5;
+        assert!(clear.x.abs() > half_view_x, "{clear:?}");
+        let (again, _) = plan_create(&st, &arm, &s);
+        assert!(again.ops.is_empty(), "already out of view");
     }
 
     #[test]
