@@ -8,8 +8,7 @@ mod gui_common;
 use criterion::{Criterion, criterion_group, criterion_main};
 use knotwork::camera::Camera;
 use knotwork::geometry::P2;
-use knotwork::gui::dialogs::ScriptedDialogs;
-use knotwork::gui::{AppOptions, Connectors, Mode, Settings, WorkbenchApp};
+use knotwork::gui::Mode;
 use knotwork::lang::parametric::Direction;
 use std::time::Duration;
 
@@ -27,22 +26,10 @@ fn bench(c: &mut Criterion) {
     let ctx = egui::Context::default();
     let log = gui_common::Log::default();
     let camera = Camera::overhead(1280, 960, 0.9);
-    let mut app = WorkbenchApp::new(
+    let mut app = gui_common::window::app(
         &ctx,
-        AppOptions {
-            settings: Settings {
-                mode: Mode::Preview,
-                ..Settings::default()
-            },
-            connectors: Connectors::default(),
-            initial: Some(gui_common::connector_with(log, camera.clone())),
-            image: None,
-            program: None,
-            session: None,
-            screenshot: None,
-            dialogs: Box::new(ScriptedDialogs::default()),
-            setup: None,
-        },
+        Mode::Preview,
+        gui_common::connector_with(log, camera.clone()),
     );
     assert!(app.model.wait_idle(Duration::from_secs(10)));
     let f = app.model.frame().cloned().expect("frame");

@@ -5,7 +5,7 @@
 mod gui_common;
 
 use egui::Modifiers;
-use gui_common::window::{click_image, harness, lines, press, settle};
+use gui_common::window::{click_image, grasp_and_move, harness, lines, press, settle};
 use gui_common::{Log, figure2_frame, rope_pixel};
 use knotwork::geometry::{P2, V2};
 use knotwork::gui::Mode;
@@ -70,14 +70,7 @@ fn a_point_and_click_figure_eight_fragment() {
 fn preview_sends_nothing_and_draws_the_motion() {
     let log = Log::default();
     let mut h = harness(Mode::Preview, &log);
-    let f = figure2_frame();
-    press(&mut h, "grasp");
-    click_image(&mut h, rope_pixel(&f, 0, 0.95));
-    press(&mut h, "move");
-    click_image(&mut h, P2::new(300.0, 300.0));
-    click_image(&mut h, P2::new(300.0, 260.0));
-    click_image(&mut h, P2::new(420.0, 200.0));
-    press(&mut h, "clockwise");
+    grasp_and_move(&mut h, "clockwise");
     assert!(h.state().model.preview.is_some());
     press(&mut h, "drop");
     let calls = log.lock().unwrap().clone();

@@ -9,9 +9,8 @@
 mod gui_common;
 
 use egui_kittest::SnapshotOptions;
-use gui_common::window::{click_image, harness, press};
+use gui_common::window::{click_image, grasp_and_move, harness, press};
 use gui_common::{Log, figure2_frame, rope_pixel};
-use knotwork::geometry::P2;
 use knotwork::gui::Mode;
 
 /// Anti-aliased edges may differ by a few levels between Vulkan drivers; anything larger than
@@ -44,14 +43,7 @@ fn a_grasp_marks_the_click_and_the_contour_point() {
 fn a_previewed_move_draws_path_via_point_and_goal_frame() {
     let log = Log::default();
     let mut h = harness(Mode::Preview, &log);
-    let f = figure2_frame();
-    press(&mut h, "grasp");
-    click_image(&mut h, rope_pixel(&f, 0, 0.95));
-    press(&mut h, "move");
-    click_image(&mut h, P2::new(300.0, 300.0));
-    click_image(&mut h, P2::new(300.0, 260.0));
-    click_image(&mut h, P2::new(420.0, 200.0));
-    press(&mut h, "counterclockwise");
+    grasp_and_move(&mut h, "counterclockwise");
     assert!(h.state().model.preview.is_some());
     h.snapshot_options("workbench_preview_move", &options());
 }

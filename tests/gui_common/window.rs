@@ -10,18 +10,17 @@ use knotwork::gui::dialogs::ScriptedDialogs;
 use knotwork::gui::{AppOptions, Connectors, Mode, Settings, WorkbenchApp};
 use std::time::Duration;
 
-/// The workbench connected to the test cell (the Figure 2 rope), in `mode`, 1360×860.
-pub fn harness(mode: Mode, log: &Log) -> Harness<'static, WorkbenchApp> {
-    let ctx = egui::Context::default();
-    let app = WorkbenchApp::new(
-        &ctx,
+/// The workbench app in `mode`, connecting through `initial`, with scripted dialogs.
+pub fn app(ctx: &egui::Context, mode: Mode, initial: knotwork::gui::Connector) -> WorkbenchApp {
+    WorkbenchApp::new(
+        ctx,
         AppOptions {
             settings: Settings {
                 mode,
                 ..Settings::default()
             },
             connectors: Connectors::default(),
-            initial: Some(connector(log.clone())),
+            initial: Some(initial),
             image: None,
             program: None,
             session: None,
@@ -29,7 +28,13 @@ pub fn harness(mode: Mode, log: &Log) -> Harness<'static, WorkbenchApp> {
             dialogs: Box::new(ScriptedDialogs::default()),
             setup: None,
         },
-    );
+    )
+}
+
+/// The workbench connected to the test cell (the Figure 2 rope), in `mode`, 1360×860.
+pub fn harness(mode: Mode, log: &Log) -> Harness<'static, WorkbenchApp> {
+    let ctx = egui::Context::default();
+    let app = app(&ctx, mode, connector(log.clone()));
     let builder = Harness::builder().with_size(Vec2::new(1360.0, 860.0));
     // Snapshot runs render through wgpu (a Vulkan adapter such as lavapipe); the default
     // run needs no GPU and draws nothing.
@@ -74,4 +79,17 @@ pub fn lines(h: &Harness<'static, WorkbenchApp>) -> Vec<String> {
         .lines()
         .map(String::from)
         .collect()
+}
+
+/// Points out the figure-eight fragment's first grasp and move on the Figure 2 rope: grasp
+/// near the free end, then destination, orientation and mid point, then `direction`.
+pub fn grasp_and_move(h: &mut Harness<'static, WorkbenchApp>, direction: &str) {
+    let f = super::figure2_frame();
+    press(h, "grasp");
+    click_image(h, super::rope_pixel(&f, 0, 0.95));
+    press(h, "move");
+    click_image(h, P2::new(300.0, 300.0));
+    click_image(h, P2::new(300.0, 260.0));
+    click_image(h, P2::new(420.0, 200.0));
+    press(h, direction);
 }
