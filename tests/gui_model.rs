@@ -268,3 +268,27 @@ fn a_session_records_commands_and_frames_and_a_damaged_one_is_reported() {
         "{ not json"
     );
 }
+
+#[test]
+fn the_first_image_starts_an_empty_program_and_leaves_a_loaded_one_alone() {
+    let (mut m, log) = connected(Mode::Execute);
+    m.take_first_image();
+    assert!(m.wait_idle(Duration::from_secs(5)));
+    assert_eq!(
+        m.program_text(),
+        "create\n",
+        "an empty program starts with create"
+    );
+
+    let loaded = "create\ngrasp 0 .95\ndrop\n";
+    m.set_program_text(loaded.into(), false);
+    m.take_first_image();
+    assert!(m.wait_idle(Duration::from_secs(5)));
+    assert_eq!(
+        m.program_text(),
+        loaded,
+        "the loaded program is not changed"
+    );
+    assert_eq!(calls(&log), vec!["execute create", "execute create"]);
+    assert!(m.frame().is_some());
+}

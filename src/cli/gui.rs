@@ -115,7 +115,7 @@ pub fn run(args: GuiArgs) -> Result<(), CliError> {
         setup: replaying.not().then(|| {
             Box::new(|m: &mut crate::gui::model::Model| {
                 if m.can_create() {
-                    m.create();
+                    m.take_first_image();
                 }
             }) as crate::gui::view::Setup
         }),

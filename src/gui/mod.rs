@@ -13,6 +13,7 @@
 //! [`Connectors`]; see [`run`].
 
 pub mod dialogs;
+pub mod highlight;
 pub mod image_view;
 pub mod model;
 pub mod view;

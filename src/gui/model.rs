@@ -448,6 +448,22 @@ impl Model {
         self.issue(Command::Create, Vec::new(), true);
     }
 
+    /// The image taken on start: appended as the program's first `create` when the program
+    /// is empty (the paper's programs start with one); a loaded program is left as it was.
+    pub fn take_first_image(&mut self) {
+        if self.settings.program_text.trim().is_empty() {
+            return self.create();
+        }
+        if let Some(why) = self.blocked() {
+            return self.error(why);
+        }
+        if !self.can_create() {
+            return self
+                .error("create needs a camera: connect the simulated cell or a serial port first");
+        }
+        self.issue(Command::Create, Vec::new(), false);
+    }
+
     /// Abandons the command being pointed at.
     pub fn cancel(&mut self) {
         self.pointing = Pointing::Idle;

@@ -763,12 +763,27 @@ impl WorkbenchApp {
             .stick_to_bottom(true)
             .show(ui, |ui| {
                 let mut text = self.model.program_text().to_string();
+                let diagnostics = self.model.diagnostics();
+                let font = egui::TextStyle::Monospace.resolve(ui.style());
+                // Plain text keeps the editor's own colour (filled in when painted).
+                let colour = Color32::PLACEHOLDER;
+                let mut layouter = |ui: &egui::Ui, buf: &dyn egui::TextBuffer, wrap: f32| {
+                    let job = super::highlight::program_layout(
+                        buf.as_str(),
+                        diagnostics,
+                        font.clone(),
+                        colour,
+                        wrap,
+                    );
+                    ui.fonts_mut(|f| f.layout_job(job))
+                };
                 let r = ui
                     .add(
                         egui::TextEdit::multiline(&mut text)
                             .code_editor()
                             .desired_rows(14)
-                            .desired_width(f32::INFINITY),
+                            .desired_width(f32::INFINITY)
+                            .layouter(&mut layouter),
                     )
                     .labelled_by(l.id);
                 if r.changed() {
