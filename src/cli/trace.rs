@@ -22,6 +22,20 @@ pub struct TraceArgs {
     /// Write the overlay (contours numbered by segment, crossings, ends) to this PNG.
     #[arg(long)]
     pub overlay: Option<PathBuf>,
+    /// Where the standing end leaves the image, `U,V` in pixels (the rope may touch the
+    /// border elsewhere, or its free end run out of view): the border run nearest is traced.
+    #[arg(long, value_parser = parse_pixel)]
+    pub standing: Option<crate::geometry::P2>,
+}
+
+fn parse_pixel(s: &str) -> Result<crate::geometry::P2, String> {
+    let mut it = s.split(',').map(|t| t.trim().parse::<f64>());
+    match (it.next(), it.next(), it.next()) {
+        (Some(Ok(u)), Some(Ok(v)), None) if u.is_finite() && v.is_finite() => {
+            Ok(crate::geometry::P2::new(u, v))
+        }
+        _ => Err(format!("expected U,V in pixels, got {s:?}")),
+    }
 }
 
 /// Reads a camera JSON: a full `Camera`, or point pairs for a DLT calibration.
@@ -60,7 +74,11 @@ pub fn run(a: TraceArgs) -> Result<(), CliError> {
             None,
         ),
     };
-    let (traced, failure) = match vision::trace(&img, depth.as_ref(), &calib) {
+    let options = vision::TraceOptions {
+        standing_hint: a.standing,
+        ..Default::default()
+    };
+    let (traced, failure) = match vision::trace_with(&img, depth.as_ref(), &calib, &options) {
         Ok(t) => (t, None),
         Err(VisionError::TrackingLost {
             u,
@@ -70,6 +88,17 @@ pub fn run(a: TraceArgs) -> Result<(), CliError> {
             *p,
             Some(format!(
                 "tracking lost at pixel ({u:.1}, {v:.1}); partial graph shown"
+            )),
+        ),
+        Err(VisionError::Retraced {
+            u,
+            v,
+            partial: Some(p),
+        }) => (
+            *p,
+            Some(format!(
+                "tracking came back onto traced rope at pixel ({u:.1}, {v:.1}) (a wrong turn at \
+                 a crossing before there); partial graph shown"
             )),
         ),
         Err(e) => return Err(CliError::rejected(format!("{}: {e}", a.image.display()))),

@@ -44,6 +44,16 @@ pub struct VisionBenchReport {
     pub errors: usize,
     /// Mean number of crossings per image.
     pub mean_crossings: f64,
+    /// Which over/under source the keys above describe: `"depth"` or `"intensity"`.
+    pub over_under_source: &'static str,
+    /// Over/under accuracy and Gauss-code exact rate with over/under from the rendered depth.
+    pub over_under_accuracy_depth: f64,
+    pub gauss_exact_rate_depth: f64,
+    /// The same from the intensity image alone (no depth given to `trace`).
+    pub over_under_accuracy_intensity: f64,
+    pub gauss_exact_rate_intensity: f64,
+    /// Median time to make one sample (random rope, checks, render), ms.
+    pub render_ms_median: f64,
 }
 
 /// A random smooth rope path in the table plane entering from outside the camera's view.
@@ -266,6 +276,20 @@ pub fn make_sample(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<
     })
 }
 
+impl Sample {
+    /// The depth as 16-bit millimetres, as `knotwork render` saves it.
+    pub fn depth_mm(&self) -> image::ImageBuffer<image::Luma<u16>, Vec<u16>> {
+        let data = self
+            .depth
+            .data
+            .iter()
+            .map(|d| (d * 1000.0).round().clamp(0.0, 65535.0) as u16)
+            .collect();
+        image::ImageBuffer::from_raw(self.depth.width as u32, self.depth.height as u32, data)
+            .unwrap_or_else(|| image::ImageBuffer::new(1, 1))
+    }
+}
+
 /// Distance from a point to a polyline.
 fn dist_to_polyline(p: P2, line: &[P2]) -> f64 {
     let mut best = f64::INFINITY;
@@ -286,6 +310,8 @@ fn dist_to_polyline(p: P2, line: &[P2]) -> f64 {
 /// Per-image outcome.
 #[derive(Clone, Debug)]
 pub struct Outcome {
+    /// The traced signed Gauss code (empty when nothing was traced).
+    pub code: String,
     pub gauss_exact: bool,
     pub count_ok: bool,
     pub over_under: (usize, usize),
@@ -305,10 +331,15 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
             partial.map(|b| *b),
             Some(format!("lost at ({u:.0}, {v:.0})")),
         ),
+        Err(super::VisionError::Retraced { partial, u, v }) => (
+            partial.map(|b| *b),
+            Some(format!("retraced at ({u:.0}, {v:.0})")),
+        ),
         Err(e) => (None, Some(e.to_string())),
     };
     let Some(t) = traced else {
         return Outcome {
+            code: String::new(),
             gauss_exact: false,
             count_ok: false,
             over_under: (0, sample.truth.crossings.len()),
@@ -343,6 +374,7 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
         sq += d * d;
     }
     Outcome {
+        code: t.graph.gauss_code(),
         gauss_exact,
         count_ok,
         over_under: (ok, sample.truth.crossings.len()),
@@ -406,5 +438,11 @@ pub fn summarise(outs: &[Outcome], seed: u64, crossings: usize) -> VisionBenchRe
         ms_p95: pct(0.95),
         errors: outs.iter().filter(|o| o.error.is_some()).count(),
         mean_crossings: crossings as f64 / n,
+        over_under_source: "",
+        over_under_accuracy_depth: f64::NAN,
+        gauss_exact_rate_depth: f64::NAN,
+        over_under_accuracy_intensity: f64::NAN,
+        gauss_exact_rate_intensity: f64::NAN,
+        render_ms_median: f64::NAN,
     }
 }

@@ -74,8 +74,42 @@ pub enum VisionError {
         v: f64,
         partial: Option<Box<Traced>>,
     },
+    #[error(
+        "tracking came back at pixel ({u:.1}, {v:.1}) onto rope it had already traced, in the \
+         same direction (a wrong turn at a crossing before there); the partial graph up to \
+         there is attached"
+    )]
+    Retraced {
+        u: f64,
+        v: f64,
+        partial: Option<Box<Traced>>,
+    },
+    #[error(
+        "the traced midline crosses itself more than {limit} times (the {limit}th crossing \
+         near pixel ({u:.0}, {v:.0})): no rope on the table does that, so the trace is refused \
+         (a tangle, a second rope, or rope pressed into a blob)"
+    )]
+    TooManyCrossings { limit: usize, u: f64, v: f64 },
     #[error("the traced midline gave no knot graph: {0}")]
     Graph(#[from] GraphError),
+}
+
+/// The most crossings a trace may have before it is refused as implausible. The paper's knots
+/// have at most 8; the rendered benchmark has up to 10.
+pub const MAX_CROSSINGS: usize = 24;
+
+/// Options of [`trace_with`].
+#[derive(Clone, Debug, Default)]
+pub struct TraceOptions {
+    /// Where the standing end leaves the image (pixel), when the caller knows it (the cell
+    /// knows where the rope is held off the table). The rope may touch the image border
+    /// elsewhere too, and its free end may run out of view: the border run nearest this point
+    /// is traced first, and a run farther than `standing_radius_px` is used only when the
+    /// near ones give no track.
+    pub standing_hint: Option<P2>,
+    /// How far from the hint a border run may be to count as the standing end (px);
+    /// 0 means 60 px.
+    pub standing_radius_px: f64,
 }
 
 /// Reads an image file as RGB.
@@ -108,6 +142,16 @@ pub fn trace(
     depth: Option<&DepthMap>,
     calib: &Calibration,
 ) -> Result<Traced, VisionError> {
+    trace_with(image, depth, calib, &TraceOptions::default())
+}
+
+/// [`trace`] with options (a standing-end hint).
+pub fn trace_with(
+    image: &RgbImage,
+    depth: Option<&DepthMap>,
+    calib: &Calibration,
+    options: &TraceOptions,
+) -> Result<Traced, VisionError> {
     let t0 = Instant::now();
     let ch = Channel::new(image);
     if let Some(d) = depth
@@ -126,7 +170,20 @@ pub fn trace(
             background: ch.background,
         });
     }
-    let runs = border::border_runs(&ch, 2);
+    let mut runs = border::border_runs(&ch, 2);
+    let mut hinted = 0;
+    if let Some(h) = options.standing_hint {
+        let radius = if options.standing_radius_px > 0.0 {
+            options.standing_radius_px
+        } else {
+            60.0
+        };
+        runs.sort_by(|a, b| (a.centre - h).norm().total_cmp(&(b.centre - h).norm()));
+        hinted = runs
+            .iter()
+            .filter(|r| (r.centre - h).norm() <= radius)
+            .count();
+    }
     if runs.is_empty() {
         let b = &blobs[0];
         return Err(VisionError::NoBorderStart {
@@ -135,24 +192,32 @@ pub fn trace(
         });
     }
     let mut warnings = Vec::new();
-    // Try the border runs, longest first; keep the first that reaches a free end, else the
-    // longest track.
+    // Without a hint, try the border runs (longest first) and keep the track that reaches a
+    // free end and is longest: where the rope only touches the border, the track from there
+    // covers only part of the rope. With a hint, the runs near it are tried first and the
+    // first good track from them wins.
     let mut best: Option<tracker::Track> = None;
-    for run in runs.iter().take(4) {
+    let rank = |t: &tracker::Track| match t.stop {
+        Stop::FreeEnd => 2,
+        Stop::Border(_) => 1,
+        _ => 0,
+    };
+    for (k, run) in runs.iter().take(4.max(hinted)).enumerate() {
+        if hinted > 0 && k >= hinted && best.is_some() {
+            break;
+        }
         let mut tr = Tracker::new(&ch);
         let Some(t) = tr.track(run) else { continue };
         let better = match &best {
             None => true,
             Some(b) => {
-                let (fe, bfe) = (t.stop == Stop::FreeEnd, b.stop == Stop::FreeEnd);
-                fe && !bfe || fe == bfe && length(&t.path) > length(&b.path)
+                rank(&t) > rank(b) || rank(&t) == rank(b) && length(&t.path) > length(&b.path)
             }
         };
-        let done = t.stop == Stop::FreeEnd;
         if better {
             best = Some(t);
         }
-        if done {
+        if hinted > 0 && best.as_ref().is_some_and(|b| rank(b) == 2) {
             break;
         }
     }
@@ -195,8 +260,13 @@ pub fn trace(
     let traced = build(&ch, depth, calib, path, track.width, warnings, t0)?;
     match track.stop {
         Stop::Lost(p) => Err(VisionError::TrackingLost {
-            u: p.x,
-            v: p.y,
+            u: p.x + 0.5,
+            v: p.y + 0.5,
+            partial: Some(Box::new(traced)),
+        }),
+        Stop::Retraced(p) => Err(VisionError::Retraced {
+            u: p.x + 0.5,
+            v: p.y + 0.5,
             partial: Some(Box::new(traced)),
         }),
         _ => Ok(traced),
@@ -270,8 +340,15 @@ fn build(
             V2::new(1.0, 0.0)
         }
     };
+    let count = std::cell::Cell::new(0usize);
+    let too_many = std::cell::Cell::new(None::<P2>);
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
         let (s1, s2) = (r.first_arc_length * scale, r.second_arc_length * scale);
+        count.set(count.get() + 1);
+        if count.get() > MAX_CROSSINGS {
+            too_many.set(Some(pp.at(s1)));
+            return Err(GraphError::Other("too many crossings".into()));
+        }
         // Back to pixel-centre coordinates for sampling the images.
         let half = V2::new(0.5, 0.5);
         let f1 = |t: f64| pp.at(s1 + t) - half;
@@ -286,7 +363,19 @@ fn build(
             ch, width, &f1, &f2, dirs,
         ))
     };
-    let mut graph = KnotGraph::from_centerline_with(&table, &rule)?;
+    let mut graph = match KnotGraph::from_centerline_with(&table, &rule) {
+        Ok(g) => g,
+        Err(e) => {
+            if let Some(p) = too_many.get() {
+                return Err(VisionError::TooManyCrossings {
+                    limit: MAX_CROSSINGS,
+                    u: p.x,
+                    v: p.y,
+                });
+            }
+            return Err(e.into());
+        }
+    };
     graph.attach_pixels(|p| Some(calib.to_pixel(top(p))));
     Ok(Traced {
         graph,

@@ -31,6 +31,9 @@ pub enum Stop {
     Border(P2),
     /// The continuation could not be told apart here.
     Lost(P2),
+    /// The tracker came back onto rope it had already traced, in the same direction (a wrong
+    /// turn at a crossing before here); the path stops where the retraced stretch began.
+    Retraced(P2),
 }
 
 /// The tracked midline in pixels, from the border to where tracking stopped.
@@ -70,7 +73,19 @@ pub struct Tracker<'a> {
     w: f64,
     widths: Vec<f32>,
     max_points: usize,
+    /// Where the midline has been: the latest path index in each `VISIT_CELL` px cell
+    /// (`u32::MAX` when none), to see the tracker running along rope it has already traced.
+    visits: Vec<u32>,
+    visits_w: usize,
+    /// Arc length along the path at each registered point.
+    cum: Vec<f64>,
+    /// Arc length (px) of the current run of retraced midpoints, and where it began.
+    retrace_run: f64,
+    retrace_from: usize,
 }
+
+/// Cell size (px) of the visit grid.
+const VISIT_CELL: f64 = 3.0;
 
 /// A cross-section: the two edge points, left of the direction first.
 #[derive(Clone, Copy, Debug)]
@@ -92,12 +107,98 @@ impl Section {
 impl<'a> Tracker<'a> {
     pub fn new(ch: &'a Channel) -> Self {
         let max_points = 8 * (ch.width + ch.height) * 4;
+        let visits_w = (ch.width as f64 / VISIT_CELL) as usize + 1;
+        let visits_h = (ch.height as f64 / VISIT_CELL) as usize + 1;
         Tracker {
             ch,
             w: 0.0,
             widths: Vec::new(),
             max_points,
+            visits: vec![u32::MAX; visits_w * visits_h],
+            visits_w,
+            cum: Vec::new(),
+            retrace_run: 0.0,
+            retrace_from: 0,
         }
+    }
+
+    fn visit_cell(&self, p: P2) -> Option<(i64, i64)> {
+        let (cx, cy) = (
+            (p.x / VISIT_CELL).floor() as i64,
+            (p.y / VISIT_CELL).floor() as i64,
+        );
+        let h = (self.visits.len() / self.visits_w) as i64;
+        (cx >= 0 && cy >= 0 && cx < self.visits_w as i64 && cy < h).then_some((cx, cy))
+    }
+
+    /// Registers the path points not yet in the visit grid, and tells whether the midline has
+    /// been running along rope it traced before, in the same direction, for more than three
+    /// rope widths: a rope cannot pass the same place twice in the same direction, so the
+    /// tracker has gone round a loop again after a wrong turn. Returns the path index where
+    /// the retraced stretch began.
+    fn retracing(&mut self, path: &[P2]) -> Option<usize> {
+        let w = self.w.max(2.0);
+        for i in self.cum.len()..path.len() {
+            let c = if i == 0 {
+                0.0
+            } else {
+                self.cum[i - 1] + (path[i] - path[i - 1]).norm()
+            };
+            self.cum.push(c);
+            if i < 2 {
+                continue;
+            }
+            let p = path[i];
+            let d = p - path[i - 2];
+            let dn = d.norm();
+            if dn < 1e-9 {
+                continue;
+            }
+            let d = d / dn;
+            // Compare with old points near p, then register p.
+            let mut hit = false;
+            if let Some((cx, cy)) = self.visit_cell(p) {
+                'near: for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        let (x, y) = (cx + dx, cy + dy);
+                        if x < 0 || y < 0 || x >= self.visits_w as i64 {
+                            continue;
+                        }
+                        let Some(&j) = self.visits.get(y as usize * self.visits_w + x as usize)
+                        else {
+                            continue;
+                        };
+                        if j == u32::MAX {
+                            continue;
+                        }
+                        let j = j as usize;
+                        if j < 2 || c - self.cum[j] < 8.0 * w {
+                            continue;
+                        }
+                        let q = path[j];
+                        let e = q - path[j - 2];
+                        let en = e.norm();
+                        if (q - p).norm() < 0.45 * w && en > 1e-9 && d.dot(&e) / en > 0.9 {
+                            hit = true;
+                            break 'near;
+                        }
+                    }
+                }
+                self.visits[cy as usize * self.visits_w + cx as usize] = i as u32;
+            }
+            if hit {
+                if self.retrace_run == 0.0 {
+                    self.retrace_from = i;
+                }
+                self.retrace_run += (path[i] - path[i - 1]).norm().max(1e-3);
+                if self.retrace_run > 3.0 * w {
+                    return Some(self.retrace_from);
+                }
+            } else {
+                self.retrace_run = 0.0;
+            }
+        }
+        None
     }
 
     /// Where along `p + t·n` the channel crosses the threshold going outward, searching from
@@ -215,6 +316,13 @@ impl<'a> Tracker<'a> {
                     return Some(self.finish(path, Stop::Border(last), blobs));
                 }
                 Event::Limit => return Some(self.finish(path, Stop::Lost(last), blobs)),
+                Event::Retrace(k) => {
+                    // Keep the path up to where it began to retrace: the wrong turn was taken
+                    // at the last blob before there.
+                    path.truncate(k.max(1));
+                    let at = *path.last().unwrap_or(&start);
+                    return Some(self.finish(path, Stop::Retraced(at), blobs));
+                }
                 Event::Blob => {
                     // The incoming direction from before the blob began to pull the edges.
                     let d0 = self
@@ -306,6 +414,9 @@ impl<'a> Tracker<'a> {
                     path.push(m2);
                     last_emit = m2;
                     good += 1;
+                    if let Some(k) = self.retracing(path) {
+                        return Event::Retrace(k);
+                    }
                     if good > 2 && (0.7 * w..1.3 * w).contains(&width) {
                         self.widths.push(width as f32);
                         self.w = 0.97 * self.w + 0.03 * width;
@@ -528,6 +639,8 @@ enum Event {
     Blob,
     Border,
     Limit,
+    /// Running along traced rope again from this path index.
+    Retrace(usize),
 }
 
 enum Exit {
