@@ -17,7 +17,7 @@
 use super::World;
 use crate::camera::Camera;
 use crate::geometry::{P2, P3};
-use image::{ImageBuffer, Luma, Rgb, RgbImage};
+use image::{ImageBuffer, Luma, RgbImage};
 
 /// What the image should look like.
 #[derive(Clone, Debug, PartialEq)]
@@ -136,17 +136,23 @@ pub struct Tube<'a> {
     pub colour: [u8; 3],
 }
 
-/// The renderer: a camera, options, and the cached table texture.
+/// The renderer: a camera, options, and what does not change from frame to frame: the table
+/// texture (linear RGB per pixel) and the sensor noise (8-bit levels per pixel and channel;
+/// the noise is a fixed pattern of the renderer's seed, as it always was).
 #[derive(Clone, Debug)]
 pub struct Renderer {
     pub camera: Camera,
     pub options: RenderOptions,
     table: Vec<[f32; 3]>,
+    noise: Vec<[f32; 3]>,
 }
 
 const KIND_TABLE: u8 = 0;
 const KIND_ROPE: u8 = 1;
 const KIND_GRIPPER: u8 = 2;
+
+/// Tile size (px) of the "near rope or shadow" mask: elsewhere a pixel is plain table.
+const TILE: usize = 16;
 
 /// Per-pixel result of rasterisation.
 #[derive(Clone, Copy)]
@@ -160,12 +166,113 @@ struct Frag {
     phi: f32,
 }
 
+const TABLE_FRAG: Frag = Frag {
+    z: 0.0,
+    kind: KIND_TABLE,
+    seg: 0,
+    n: [0.0, 0.0, 1.0],
+    s: 0.0,
+    phi: 0.0,
+};
+
+/// The z-buffer: the height of the nearest surface at each pixel (0 = table), and for pixels
+/// covered by rope or gripper the index + 1 of its fragment (0 = table). Fragments are only
+/// kept for covered pixels, so clearing costs two small arrays, not a fragment per pixel.
+struct ZBuffer {
+    z: Vec<f32>,
+    id: Vec<u32>,
+    frags: Vec<Frag>,
+    /// Tiles within one tile of anything drawn or any shadow (see [`TILE`]).
+    busy: Vec<bool>,
+    tw: usize,
+    th: usize,
+}
+
+impl ZBuffer {
+    fn new(w: usize, h: usize) -> ZBuffer {
+        let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
+        ZBuffer {
+            z: vec![0.0; w * h],
+            id: vec![0; w * h],
+            frags: Vec::new(),
+            busy: vec![false; tw * th],
+            tw,
+            th,
+        }
+    }
+
+    #[inline]
+    fn frag(&self, i: usize) -> Frag {
+        match self.id[i] {
+            0 => TABLE_FRAG,
+            k => self.frags[k as usize - 1],
+        }
+    }
+
+    #[inline]
+    fn put(&mut self, i: usize, f: Frag) {
+        self.z[i] = f.z;
+        match self.id[i] {
+            0 => {
+                self.frags.push(f);
+                self.id[i] = self.frags.len() as u32;
+            }
+            k => self.frags[k as usize - 1] = f,
+        }
+    }
+
+    /// Marks the tiles of a pixel box (inclusive) and their neighbours busy.
+    fn mark(&mut self, u0: i64, u1: i64, v0: i64, v1: i64) {
+        let t = TILE as i64;
+        let x0 = (u0.div_euclid(t) - 1).max(0);
+        let x1 = (u1.div_euclid(t) + 1).min(self.tw as i64 - 1);
+        let y0 = (v0.div_euclid(t) - 1).max(0);
+        let y1 = (v1.div_euclid(t) + 1).min(self.th as i64 - 1);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                self.busy[y as usize * self.tw + x as usize] = true;
+            }
+        }
+    }
+
+    #[inline]
+    fn busy_at(&self, u: usize, v: usize) -> bool {
+        self.busy[(v / TILE) * self.tw + u / TILE]
+    }
+}
+
 fn srgb_to_linear(c: u8) -> f32 {
     (c as f32 / 255.0).powf(2.2)
 }
 
-fn linear_to_srgb(c: f32) -> f32 {
-    c.max(0.0).powf(1.0 / 2.2) * 255.0
+/// Entries of the linear → sRGB table, indexed by the square root of the linear value over
+/// [0, `SRGB_SQRT_MAX`]; linear interpolation between entries is within 0.01 levels.
+const SRGB_LUT_N: usize = 2048;
+const SRGB_SQRT_MAX: f32 = 2.0;
+
+fn srgb_lut() -> &'static [f32] {
+    static LUT: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
+    LUT.get_or_init(|| {
+        (0..=SRGB_LUT_N + 1)
+            .map(|k| {
+                let s = k as f32 / SRGB_LUT_N as f32 * SRGB_SQRT_MAX;
+                (s * s).powf(1.0 / 2.2) * 255.0
+            })
+            .collect()
+    })
+}
+
+/// `c^(1/2.2)·255` for a linear value, by table (exact formula beyond the table's range).
+#[inline]
+fn linear_to_srgb_lut(lut: &[f32], c: f32) -> f32 {
+    let c = c.max(0.0);
+    let x = c.sqrt() * (SRGB_LUT_N as f32 / SRGB_SQRT_MAX);
+    if x >= SRGB_LUT_N as f32 {
+        return c.powf(1.0 / 2.2) * 255.0;
+    }
+    let k = x as usize;
+    let f = x - k as f32;
+    lut[k] + (lut[k + 1] - lut[k]) * f
 }
 
 fn splitmix(mut z: u64) -> u64 {
@@ -184,6 +291,7 @@ fn hash01(ix: i64, iy: i64, seed: u64) -> f32 {
 }
 
 /// Smooth value noise in [0, 1].
+#[cfg(test)]
 fn value_noise(x: f64, y: f64, seed: u64) -> f32 {
     let (fx, fy) = (x.floor(), y.floor());
     let (ix, iy) = (fx as i64, fy as i64);
@@ -199,6 +307,67 @@ fn value_noise(x: f64, y: f64, seed: u64) -> f32 {
     top + (bottom - top) * sy
 }
 
+/// Value noise with its lattice hashes computed once over a known range: the same values as
+/// `value_noise`, a table lookup instead of four hashes per call.
+struct Lattice {
+    ix0: i64,
+    iy0: i64,
+    nx: i64,
+    ny: i64,
+    seed: u64,
+    vals: Vec<f32>,
+}
+
+impl Lattice {
+    fn new(x: (f64, f64), y: (f64, f64), seed: u64) -> Lattice {
+        let (ix0, iy0) = (x.0.floor() as i64 - 1, y.0.floor() as i64 - 1);
+        let (nx, ny) = (
+            x.1.floor() as i64 - ix0 + 3,
+            y.1.floor() as i64 - iy0 + 3,
+        );
+        let mut vals = Vec::with_capacity((nx * ny) as usize);
+        for j in 0..ny {
+            for i in 0..nx {
+                vals.push(hash01(ix0 + i, iy0 + j, seed));
+            }
+        }
+        Lattice {
+            ix0,
+            iy0,
+            nx,
+            ny,
+            seed,
+            vals,
+        }
+    }
+
+    #[inline]
+    fn at(&self, ix: i64, iy: i64) -> f32 {
+        let (i, j) = (ix - self.ix0, iy - self.iy0);
+        if i >= 0 && j >= 0 && i < self.nx && j < self.ny {
+            self.vals[(j * self.nx + i) as usize]
+        } else {
+            hash01(ix, iy, self.seed)
+        }
+    }
+
+    #[inline]
+    fn noise(&self, x: f64, y: f64) -> f32 {
+        let (fx, fy) = (x.floor(), y.floor());
+        let (ix, iy) = (fx as i64, fy as i64);
+        let (tx, ty) = ((x - fx) as f32, (y - fy) as f32);
+        let sx = tx * tx * (3.0 - 2.0 * tx);
+        let sy = ty * ty * (3.0 - 2.0 * ty);
+        let a = self.at(ix, iy);
+        let b = self.at(ix + 1, iy);
+        let c = self.at(ix, iy + 1);
+        let d = self.at(ix + 1, iy + 1);
+        let top = a + (b - a) * sx;
+        let bottom = c + (d - c) * sx;
+        top + (bottom - top) * sy
+    }
+}
+
 /// An approximately normal deviate from a hash (sum of four uniforms, variance 1).
 fn gauss(h: u64) -> f32 {
     let u = |k: u32| ((h >> (k * 16)) & 0xFFFF) as f32 / 65535.0;
@@ -210,21 +379,40 @@ impl Renderer {
         let (w, h) = (camera.width as usize, camera.height as usize);
         let base = options.table_colour.map(srgb_to_linear);
         let mut table = Vec::with_capacity(w * h);
+        // The table points seen at the pixel centres span this range.
+        let c0 = camera.unproject(&P2::new(0.5, 0.5), 0.0);
+        let c1 = camera.unproject(&P2::new(w as f64 - 0.5, h as f64 - 0.5), 0.0);
+        let xr = (c0.x.min(c1.x), c0.x.max(c1.x));
+        let yr = (c0.y.min(c1.y), c0.y.max(c1.y));
+        let tex = options
+            .table_texture
+            .then(|| TableTexture::new(xr, yr, options.seed));
         for v in 0..h {
             for u in 0..w {
                 let p = camera.unproject(&P2::new(u as f64 + 0.5, v as f64 + 0.5), 0.0);
-                let f = if options.table_texture {
-                    table_texture(p.x, p.y, options.seed)
-                } else {
-                    1.0
+                let f = match &tex {
+                    Some(t) => t.at(p.x, p.y),
+                    None => 1.0,
                 };
                 table.push([base[0] * f, base[1] * f, base[2] * f.powf(1.1)]);
             }
         }
+        let sigma = options.noise_sigma as f32;
+        let noise = if sigma > 0.0 {
+            let s = options.seed.wrapping_mul(31);
+            (0..w * h)
+                .map(|i| {
+                    [0, 1, 2].map(|ch| sigma * gauss(splitmix(s ^ ((i * 3 + ch) as u64))))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Renderer {
             camera,
             options,
             table,
+            noise,
         }
     }
 
@@ -255,28 +443,18 @@ impl Renderer {
     fn render_tubes(&self, tubes: &[Tube<'_>], gripper: Option<&super::Gripper>) -> Frame {
         let cam = &self.camera;
         let (w, h) = (cam.width as usize, cam.height as usize);
-        let mut frags = vec![
-            Frag {
-                z: 0.0,
-                kind: KIND_TABLE,
-                seg: 0,
-                n: [0.0, 0.0, 1.0],
-                s: 0.0,
-                phi: 0.0,
-            };
-            w * h
-        ];
+        let mut zb = ZBuffer::new(w, h);
         let mut colours: Vec<[f32; 3]> = Vec::with_capacity(tubes.len());
         let mut seg_base = 0u32;
         let mut bases = Vec::with_capacity(tubes.len());
         for t in tubes {
             colours.push(t.colour.map(srgb_to_linear));
             bases.push(seg_base);
-            self.raster_tube(t, seg_base, (colours.len() - 1) as u8, &mut frags);
+            self.raster_tube(t, seg_base, (colours.len() - 1) as u8, &mut zb);
             seg_base += t.centerline.len() as u32 + 8;
         }
         if let Some(g) = gripper {
-            self.raster_gripper(g, &mut frags);
+            self.raster_gripper(g, &mut zb);
         }
         // Light map: blockers' heights along the light direction, in image coordinates of
         // the table plane.
@@ -284,149 +462,150 @@ impl Renderer {
         let shadow_map = self
             .options
             .shadows
-            .then(|| self.light_map(tubes, &bases, &light));
+            .then(|| self.light_map(tubes, &bases, &light, &mut zb));
         let half = nalgebra::Vector3::new(light.x, light.y, light.z + 1.0).normalize();
+        let (lx, ly, lz) = (light.x as f32, light.y as f32, light.z as f32);
+        let (hx, hy, hz) = (half.x as f32, half.y as f32, half.z as f32);
         let grad_dir = (
-            self.options.gradient_angle.cos(),
-            -self.options.gradient_angle.sin(),
+            self.options.gradient_angle.cos() as f32,
+            -self.options.gradient_angle.sin() as f32,
         );
-        let diag = ((w * w + h * h) as f64).sqrt() / 2.0;
-        // Tiles (16 px) near any rope or shadow: only there can shadow or occlusion be
-        // non-zero, so the rest of the table skips those lookups.
-        let tile = 16usize;
-        let (tw, th) = (w.div_ceil(tile), h.div_ceil(tile));
-        let mut busy = vec![false; tw * th];
-        for v in 0..h {
-            for u in 0..w {
-                let i = v * w + u;
-                let hit = frags[i].kind != KIND_TABLE
-                    || shadow_map.as_ref().is_some_and(|m| m[i].0 > 0.0);
-                if hit {
-                    let (tx, ty) = (u / tile, v / tile);
-                    for yy in ty.saturating_sub(1)..=(ty + 1).min(th - 1) {
-                        for xx in tx.saturating_sub(1)..=(tx + 1).min(tw - 1) {
-                            busy[yy * tw + xx] = true;
-                        }
-                    }
-                }
-            }
-        }
-        let mut lin = vec![[0f32; 3]; w * h];
+        let diag = (((w * w + h * h) as f64).sqrt() / 2.0) as f32;
         let px_per_m = cam.fx / cam.position[2];
+        // Occlusion probe offsets (8 directions at a fixed radius).
+        let rad = (0.008 * px_per_m).max(2.0);
+        let probes: [(isize, isize); 8] = std::array::from_fn(|k| {
+            let a = k as f64 * std::f64::consts::FRAC_PI_4;
+            (
+                (rad * a.cos()).floor() as isize,
+                (rad * a.sin()).floor() as isize,
+            )
+        });
+        let lut = srgb_lut();
+        let g = self.options.lighting_gradient as f32;
+        // Per-column parts of the lighting gradient.
+        let cols: Vec<(f32, f32)> = (0..w)
+            .map(|u| {
+                let du = (u as f32 - w as f32 / 2.0) / diag;
+                (du * grad_dir.0, du * du)
+            })
+            .collect();
+        let table_shade_den = 0.3 + 0.7 * lz;
+        let mut srgb = vec![[0f32; 3]; w * h];
         for v in 0..h {
+            let dv = (v as f32 - h as f32 / 2.0) / diag;
+            let (row_along, row_r2) = (dv * grad_dir.1, dv * dv);
             for u in 0..w {
                 let i = v * w + u;
-                let f = frags[i];
-                let pix = P2::new(u as f64 + 0.5, v as f64 + 0.5);
-                let p = cam.unproject(&pix, f.z as f64);
-                // Shadow: anything of the rope above along the light ray?
-                let mut lit = 1.0f32;
-                if let Some(map) = shadow_map
-                    .as_ref()
-                    .filter(|_| busy[(v / tile) * tw + u / tile])
-                {
-                    let q = P3::new(
-                        p.x - p.z * light.x / light.z,
-                        p.y - p.z * light.y / light.z,
-                        0.0,
-                    );
-                    if let Some(qp) = cam.project(&q) {
-                        let mut blocked = 0.0;
-                        for (du, dv) in
-                            [(0.0, 0.0), (1.5, 0.0), (-1.5, 0.0), (0.0, 1.5), (0.0, -1.5)]
-                        {
-                            let (su, sv) = (qp.x + du, qp.y + dv);
-                            if su >= 0.0 && sv >= 0.0 && (su as usize) < w && (sv as usize) < h {
-                                let (bz, bseg) = map[sv as usize * w + su as usize];
-                                let own =
-                                    f.kind == KIND_ROPE && (bseg as i64 - f.seg as i64).abs() <= 3;
-                                if bz > f.z + 0.0015 && !own {
-                                    blocked += 0.2;
+                let busy = zb.busy_at(u, v);
+                let mut c = if !busy {
+                    // Plain table, fully lit.
+                    self.table[i]
+                } else {
+                    let f = zb.frag(i);
+                    let mut lit = 1.0f32;
+                    if let Some(map) = shadow_map.as_ref() {
+                        let pix = P2::new(u as f64 + 0.5, v as f64 + 0.5);
+                        let p = cam.unproject(&pix, f.z as f64);
+                        // Shadow: anything of the rope above along the light ray?
+                        let q = P3::new(
+                            p.x - p.z * light.x / light.z,
+                            p.y - p.z * light.y / light.z,
+                            0.0,
+                        );
+                        if let Some(qp) = cam.project(&q) {
+                            let mut blocked = 0.0;
+                            for (du, dv) in
+                                [(0.0, 0.0), (1.5, 0.0), (-1.5, 0.0), (0.0, 1.5), (0.0, -1.5)]
+                            {
+                                let (su, sv) = (qp.x + du, qp.y + dv);
+                                if su >= 0.0 && sv >= 0.0 && (su as usize) < w && (sv as usize) < h
+                                {
+                                    let (bz, bseg) = map[sv as usize * w + su as usize];
+                                    let own = f.kind == KIND_ROPE
+                                        && (bseg as i64 - f.seg as i64).abs() <= 3;
+                                    if bz > f.z + 0.0015 && !own {
+                                        blocked += 0.2;
+                                    }
                                 }
                             }
+                            lit = 1.0 - 0.6 * blocked;
                         }
-                        lit = 1.0 - 0.6 * blocked;
-                    }
-                    // Occlusion: higher surfaces nearby darken (the band beside an over-strand).
-                    let rad = (0.008 * px_per_m).max(2.0);
-                    let mut occ = 0.0f32;
-                    for k in 0..8 {
-                        let a = k as f64 * std::f64::consts::FRAC_PI_4;
-                        let su = (u as f64 + rad * a.cos()) as isize;
-                        let sv = (v as f64 + rad * a.sin()) as isize;
-                        if su >= 0 && sv >= 0 && (su as usize) < w && (sv as usize) < h {
-                            let dz = frags[sv as usize * w + su as usize].z - f.z;
-                            occ += (dz / 0.01).clamp(0.0, 1.0);
+                        // Occlusion: higher surfaces nearby darken (the band beside an
+                        // over-strand).
+                        let mut occ = 0.0f32;
+                        for &(ou, ov) in &probes {
+                            let su = u as isize + ou;
+                            let sv = v as isize + ov;
+                            if su >= 0 && sv >= 0 && (su as usize) < w && (sv as usize) < h {
+                                let dz = zb.z[sv as usize * w + su as usize] - f.z;
+                                occ += (dz / 0.01).clamp(0.0, 1.0);
+                            }
                         }
+                        lit *= 1.0 - 0.45 * (occ / 8.0).min(1.0);
                     }
-                    lit *= 1.0 - 0.45 * (occ / 8.0).min(1.0);
-                }
-                let mut c = match f.kind {
-                    KIND_ROPE => {
-                        let base = colours[(f.seg >> 24) as usize];
-                        let n = nalgebra::Vector3::new(f.n[0] as f64, f.n[1] as f64, f.n[2] as f64);
-                        let diff = n.dot(&light).max(0.0) as f32;
-                        let spec = (n.dot(&half).max(0.0) as f32).powi(24) * 0.18;
-                        let pitch = 0.009f32;
-                        let a = std::f32::consts::TAU * f.s / pitch;
-                        let braid = 0.88
-                            + 0.06 * (a + 3.0 * f.phi).sin()
-                            + 0.06 * (a - 3.0 * f.phi + 1.3).sin();
-                        let shade = 0.28 + 0.72 * diff * lit;
-                        base.map(|b| b * braid * shade + spec * lit)
-                    }
-                    KIND_GRIPPER => {
-                        let shade = 0.35 + 0.65 * (f.n[2] * light.z as f32).max(0.0) * lit;
-                        [0.05 * shade, 0.05 * shade, 0.06 * shade]
-                    }
-                    _ => {
-                        let t = self.table[i];
-                        let shade = 0.3 + 0.7 * light.z as f32 * lit;
-                        t.map(|c| c * shade / (0.3 + 0.7 * light.z as f32))
+                    match f.kind {
+                        KIND_ROPE => {
+                            let base = colours[(f.seg >> 24) as usize];
+                            let [nx, ny, nz] = f.n;
+                            let diff = (nx * lx + ny * ly + nz * lz).max(0.0);
+                            let spec = (nx * hx + ny * hy + nz * hz).max(0.0).powi(24) * 0.18;
+                            let pitch = 0.009f32;
+                            let a = std::f32::consts::TAU * f.s / pitch;
+                            let braid = 0.88
+                                + 0.06 * (a + 3.0 * f.phi).sin()
+                                + 0.06 * (a - 3.0 * f.phi + 1.3).sin();
+                            let shade = 0.28 + 0.72 * diff * lit;
+                            base.map(|b| b * braid * shade + spec * lit)
+                        }
+                        KIND_GRIPPER => {
+                            let shade = 0.35 + 0.65 * (f.n[2] * lz).max(0.0) * lit;
+                            [0.05 * shade, 0.05 * shade, 0.06 * shade]
+                        }
+                        _ => {
+                            let t = self.table[i];
+                            let shade = 0.3 + 0.7 * lz * lit;
+                            t.map(|c| c * shade / table_shade_den)
+                        }
                     }
                 };
-                if self.options.lighting_gradient > 0.0 {
-                    let g = self.options.lighting_gradient as f32;
-                    let du = (u as f64 - w as f64 / 2.0) / diag;
-                    let dv = (v as f64 - h as f64 / 2.0) / diag;
-                    let along = (du * grad_dir.0 + dv * grad_dir.1) as f32;
-                    let r2 = (du * du + dv * dv) as f32;
-                    let f = (1.0 + g * along) * (1.0 - 0.5 * g * r2);
-                    c = c.map(|x| x * f.max(0.05));
+                if g > 0.0 {
+                    let (ca, cr2) = cols[u];
+                    let along = ca + row_along;
+                    let r2 = cr2 + row_r2;
+                    let f = ((1.0 + g * along) * (1.0 - 0.5 * g * r2)).max(0.05);
+                    c = c.map(|x| x * f);
                 }
-                lin[i] = c;
+                srgb[i] = c.map(|x| linear_to_srgb_lut(lut, x));
             }
         }
-        let mut srgb: Vec<[f32; 3]> = lin.iter().map(|c| c.map(linear_to_srgb)).collect();
         if self.options.blur {
             srgb = blur3(&srgb, w, h);
         }
-        let sigma = self.options.noise_sigma as f32;
-        let mut rgb = RgbImage::new(cam.width, cam.height);
-        for (i, px) in rgb.pixels_mut().enumerate() {
-            let c = srgb[i];
-            let mut out = [0u8; 3];
-            for ch in 0..3 {
-                let n = if sigma > 0.0 {
-                    sigma
-                        * gauss(splitmix(
-                            self.options.seed.wrapping_mul(31) ^ ((i * 3 + ch) as u64),
-                        ))
-                } else {
-                    0.0
-                };
-                out[ch] = (c[ch] + n).round().clamp(0.0, 255.0) as u8;
+        let mut raw = vec![0u8; w * h * 3];
+        if self.noise.is_empty() {
+            for (o, c) in raw.chunks_exact_mut(3).zip(&srgb) {
+                for ch in 0..3 {
+                    o[ch] = c[ch].round().clamp(0.0, 255.0) as u8;
+                }
             }
-            *px = Rgb(out);
+        } else {
+            for ((o, c), n) in raw.chunks_exact_mut(3).zip(&srgb).zip(&self.noise) {
+                for ch in 0..3 {
+                    o[ch] = (c[ch] + n[ch]).round().clamp(0.0, 255.0) as u8;
+                }
+            }
         }
+        let rgb = RgbImage::from_raw(cam.width, cam.height, raw)
+            .unwrap_or_else(|| RgbImage::new(cam.width, cam.height));
         let top = cam.position[2] as f32;
-        let depth = frags.iter().map(|f| top - f.z).collect();
+        let depth = zb.z.iter().map(|z| top - z).collect();
         Frame { rgb, depth }
     }
 
     /// Rasterises one tube's capsules into the z-buffer. The segment id packs the tube index
     /// in its top 8 bits.
-    fn raster_tube(&self, t: &Tube<'_>, seg_base: u32, tube: u8, frags: &mut [Frag]) {
+    fn raster_tube(&self, t: &Tube<'_>, seg_base: u32, tube: u8, zb: &mut ZBuffer) {
         let cam = &self.camera;
         let (w, h) = (cam.width as i64, cam.height as i64);
         let r = t.diameter / 2.0;
@@ -452,6 +631,7 @@ impl Renderer {
             if u0 > u1 || v0 > v1 {
                 continue;
             }
+            zb.mark(u0, u1, v0, v1);
             let ab = nalgebra::Vector2::new(b.x - a.x, b.y - a.y);
             let ab2 = ab.norm_squared();
             let dir = if ab2 > 1e-18 {
@@ -489,25 +669,28 @@ impl Renderer {
                         continue;
                     };
                     let idx = (v * w + u) as usize;
-                    if (ztop as f32) <= frags[idx].z {
+                    if (ztop as f32) <= zb.z[idx] {
                         continue;
                     }
                     let signed = dir.x * lat.y - dir.y * lat.x;
-                    frags[idx] = Frag {
-                        z: ztop as f32,
-                        kind: KIND_ROPE,
-                        seg: seg_id,
-                        n: [(lat.x / r) as f32, (lat.y / r) as f32, (hz / r) as f32],
-                        s: (arc0 + tpar * seg_len) as f32,
-                        phi: (signed / r).clamp(-1.0, 1.0).asin() as f32,
-                    };
+                    zb.put(
+                        idx,
+                        Frag {
+                            z: ztop as f32,
+                            kind: KIND_ROPE,
+                            seg: seg_id,
+                            n: [(lat.x / r) as f32, (lat.y / r) as f32, (hz / r) as f32],
+                            s: (arc0 + tpar * seg_len) as f32,
+                            phi: (signed / r).clamp(-1.0, 1.0).asin() as f32,
+                        },
+                    );
                 }
             }
         }
     }
 
     /// The fingers as two dark blocks with flat tops, when the gripper is below the camera.
-    fn raster_gripper(&self, g: &super::Gripper, frags: &mut [Frag]) {
+    fn raster_gripper(&self, g: &super::Gripper, zb: &mut ZBuffer) {
         let cam = &self.camera;
         let top = g.pose.position.z + g.finger_length;
         if top >= cam.position[2] - 0.05 {
@@ -528,21 +711,27 @@ impl Renderer {
         if c.x + reach < 0.0 || c.y + reach < 0.0 {
             return;
         }
+        if u0 <= u1 && v0 <= v1 {
+            zb.mark(u0 as i64, u1 as i64, v0 as i64, v1 as i64);
+        }
         for v in v0..=v1 {
             for u in u0..=u1 {
                 let p = cam.unproject(&P2::new(u as f64 + 0.5, v as f64 + 0.5), top);
                 let l = g.pose.to_local(&p.coords);
                 if l.x.abs() <= half_w && l.y.abs() >= gap && l.y.abs() <= gap + thick {
                     let idx = v * w + u;
-                    if top as f32 > frags[idx].z {
-                        frags[idx] = Frag {
-                            z: top as f32,
-                            kind: KIND_GRIPPER,
-                            seg: u32::MAX,
-                            n: [0.0, 0.0, 1.0],
-                            s: 0.0,
-                            phi: 0.0,
-                        };
+                    if top as f32 > zb.z[idx] {
+                        zb.put(
+                            idx,
+                            Frag {
+                                z: top as f32,
+                                kind: KIND_GRIPPER,
+                                seg: u32::MAX,
+                                n: [0.0, 0.0, 1.0],
+                                s: 0.0,
+                                phi: 0.0,
+                            },
+                        );
                     }
                 }
             }
@@ -550,12 +739,13 @@ impl Renderer {
     }
 
     /// For every table-plane pixel, the highest rope surface that projects onto it along the
-    /// light direction, and which segment it is.
+    /// light direction, and which segment it is. Marks the tiles it touches busy.
     fn light_map(
         &self,
         tubes: &[Tube<'_>],
         bases: &[u32],
         light: &nalgebra::Vector3<f64>,
+        zb: &mut ZBuffer,
     ) -> Vec<(f32, u32)> {
         let cam = &self.camera;
         let (w, h) = (cam.width as i64, cam.height as i64);
@@ -581,6 +771,10 @@ impl Renderer {
                 let u1 = (pa.x.max(pb.x) + rpx + 1.0).ceil().min(w as f64 - 1.0) as i64;
                 let v0 = (pa.y.min(pb.y) - rpx - 1.0).floor().max(0.0) as i64;
                 let v1 = (pa.y.max(pb.y) + rpx + 1.0).ceil().min(h as f64 - 1.0) as i64;
+                if u0 > u1 || v0 > v1 {
+                    continue;
+                }
+                zb.mark(u0, u1, v0, v1);
                 let ab = pb - pa;
                 let ab2 = ab.norm_squared();
                 let seg = ((ti as u32) << 24) | (bases[ti] + k as u32);
@@ -609,7 +803,43 @@ impl Renderer {
     }
 }
 
+/// The table's texture: its value-noise lattices, hashed once.
+struct TableTexture {
+    warp: Lattice,
+    grain: Lattice,
+    blotch: Lattice,
+    fine: Lattice,
+    speck: Lattice,
+}
+
+impl TableTexture {
+    fn new(x: (f64, f64), y: (f64, f64), seed: u64) -> TableTexture {
+        let l = |fx: f64, fy: f64, s: u64| Lattice::new((x.0 * fx, x.1 * fx), (y.0 * fy, y.1 * fy), seed ^ s);
+        TableTexture {
+            warp: l(8.0, 8.0, 11),
+            grain: l(3.0, 40.0, 5),
+            blotch: l(12.0, 12.0, 3),
+            fine: l(40.0, 40.0, 7),
+            speck: l(600.0, 600.0, 13),
+        }
+    }
+
+    /// The same factor as [`table_texture`].
+    fn at(&self, x: f64, y: f64) -> f32 {
+        let warp = self.warp.noise(x * 8.0, y * 8.0) as f64;
+        let grain = ((y * 260.0 + warp * 6.0 + self.grain.noise(x * 3.0, y * 40.0) as f64 * 3.0)
+            .sin()
+            * 0.5
+            + 0.5) as f32;
+        let blotch = self.blotch.noise(x * 12.0, y * 12.0) * 0.6
+            + self.fine.noise(x * 40.0, y * 40.0) * 0.4;
+        let speck = self.speck.noise(x * 600.0, y * 600.0);
+        0.78 + 0.12 * grain + 0.16 * blotch + 0.06 * speck
+    }
+}
+
 /// The table's texture factor at a table point: grain along x, slow blotches, fine speckle.
+#[cfg(test)]
 fn table_texture(x: f64, y: f64, seed: u64) -> f32 {
     let warp = value_noise(x * 8.0, y * 8.0, seed ^ 11) as f64;
     let grain = ((y * 260.0 + warp * 6.0 + value_noise(x * 3.0, y * 40.0, seed ^ 5) as f64 * 3.0)
@@ -688,4 +918,33 @@ pub fn truth_json(
         "gauss_code": graph.gauss_code(),
         "crossings": graph.crossings.len(),
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cached_lattice_noise_is_value_noise() {
+        let tex = TableTexture::new((-0.45, 0.45), (-0.34, 0.34), 7);
+        for k in 0..500 {
+            let x = -0.45 + 0.9 * (k as f64 * 0.618_034).fract();
+            let y = -0.34 + 0.68 * (k as f64 * 0.414_214).fract();
+            assert_eq!(tex.at(x, y), table_texture(x, y, 7), "at ({x}, {y})");
+            assert_eq!(tex.speck.noise(x * 600.0, y * 600.0), value_noise(x * 600.0, y * 600.0, 7 ^ 13));
+        }
+    }
+
+    #[test]
+    fn srgb_table_matches_the_formula() {
+        let lut = srgb_lut();
+        for k in 0..=5000 {
+            let c = k as f32 / 2500.0;
+            let exact = c.powf(1.0 / 2.2) * 255.0;
+            let got = linear_to_srgb_lut(lut, c);
+            assert!((got - exact).abs() < 0.05, "{c}: {got} vs {exact}");
+        }
+        assert_eq!(linear_to_srgb_lut(lut, -1.0), 0.0);
+        assert!((linear_to_srgb_lut(lut, 9.0) - 9f32.powf(1.0 / 2.2) * 255.0).abs() < 1e-3);
+    }
 }
