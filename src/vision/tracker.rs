@@ -87,6 +87,18 @@ pub struct Tracker<'a> {
 /// Cell size (px) of the visit grid.
 const VISIT_CELL: f64 = 3.0;
 
+/// How many times a track may go back to an earlier blob and take its next continuation.
+const MAX_BACKTRACKS: usize = 24;
+
+/// A choice made at a blob: where the path stood, and the continuations not taken.
+struct Decision {
+    path_len: usize,
+    blobs_len: usize,
+    m0: P2,
+    d0: V2,
+    rest: Vec<Section>,
+}
+
 /// A cross-section: the two edge points, left of the direction first.
 #[derive(Clone, Copy, Debug)]
 struct Section {
@@ -178,7 +190,13 @@ impl<'a> Tracker<'a> {
                         let q = path[j];
                         let e = q - path[j - 2];
                         let en = e.norm();
-                        if (q - p).norm() < 0.45 * w && en > 1e-9 && d.dot(&e) / en > 0.9 {
+                        // Within half a width of an old midpoint (plus the cell's spread), in
+                        // the same direction to within 14°: crossing strands meet at 25° or
+                        // more, so only rope traced again passes this.
+                        if (q - p).norm() < 0.5 * w + 2.0
+                            && en > 1e-9
+                            && d.dot(&e) / en > 0.97
+                        {
                             hit = true;
                             break 'near;
                         }
@@ -307,6 +325,9 @@ impl<'a> Tracker<'a> {
         let mut path = vec![start];
         let mut blobs = Vec::new();
         let mut sec = s1;
+        // Choices made at blobs, for going back when the track runs into traced rope again.
+        let mut decisions: Vec<Decision> = Vec::new();
+        let mut backtracks = 0usize;
         loop {
             let event = self.follow(&mut sec, &mut path);
             let last = *path.last().unwrap_or(&start);
@@ -317,8 +338,30 @@ impl<'a> Tracker<'a> {
                 }
                 Event::Limit => return Some(self.finish(path, Stop::Lost(last), blobs)),
                 Event::Retrace(k) => {
-                    // Keep the path up to where it began to retrace: the wrong turn was taken
-                    // at the last blob before there.
+                    // A wrong turn at a blob before here: take the next choice at the latest
+                    // blob that has one (depth first, a bounded number of times).
+                    while decisions.last().is_some_and(|d| d.rest.is_empty()) {
+                        decisions.pop();
+                    }
+                    if std::env::var("KW_DEBUG").is_ok() {
+                        eprintln!("retrace at {:?} (from {:?}), {} decisions", last, path[k], decisions.len());
+                    }
+                    if backtracks < MAX_BACKTRACKS
+                        && let Some(d) = decisions.last_mut()
+                    {
+                        backtracks += 1;
+                        let s = d.rest.remove(0);
+                        path.truncate(d.path_len);
+                        blobs.truncate(d.blobs_len);
+                        self.forget_visits();
+                        let (m0, d0) = (d.m0, d.d0);
+                        let m = s.mid();
+                        hermite(&mut path, m0, d0, m, s.d);
+                        blobs.push((m0, m));
+                        sec = s;
+                        continue;
+                    }
+                    // Keep the path up to where it began to retrace.
                     path.truncate(k.max(1));
                     let at = *path.last().unwrap_or(&start);
                     return Some(self.finish(path, Stop::Retraced(at), blobs));
@@ -330,7 +373,15 @@ impl<'a> Tracker<'a> {
                         .unwrap_or(sec.d);
                     let kappa = self.curvature(&path);
                     match self.exit(last, d0, kappa, &path) {
-                        Exit::Continue(s) => {
+                        Exit::Continue(mut cands) => {
+                            let s = cands.remove(0);
+                            decisions.push(Decision {
+                                path_len: path.len(),
+                                blobs_len: blobs.len(),
+                                m0: last,
+                                d0,
+                                rest: cands,
+                            });
                             let m = s.mid();
                             hermite(&mut path, last, d0, m, s.d);
                             blobs.push((last, m));
@@ -351,6 +402,14 @@ impl<'a> Tracker<'a> {
                 return Some(self.finish(path, Stop::Lost(last), blobs));
             }
         }
+    }
+
+    /// Empties the visit grid (after going back): the kept path is registered again on the
+    /// next check.
+    fn forget_visits(&mut self) {
+        self.visits.fill(u32::MAX);
+        self.cum.clear();
+        self.retrace_run = 0.0;
     }
 
     fn finish(&self, path: Vec<P2>, stop: Stop, blobs: Vec<(P2, P2)>) -> Track {
@@ -559,7 +618,7 @@ impl<'a> Tracker<'a> {
             if resolved || r >= 3.0 * w {
                 // Every clean strand here is a candidate; the continuation is the one joined to
                 // the incoming rope with the least bending (mBEST's criterion).
-                let mut best: Option<(f64, Section)> = None;
+                let mut cands: Vec<(f64, Section)> = Vec::new();
                 for run in runs.iter().filter(|run| clean(run)) {
                     let (a, b) = *run;
                     let mid = (a + b) as f64 * 0.5 * da;
@@ -578,25 +637,149 @@ impl<'a> Tracker<'a> {
                     {
                         continue;
                     }
-                    let e = bending(m0, d0, s.mid(), s.d);
-                    if best.as_ref().is_none_or(|b| e < b.0) {
-                        best = Some((e, s));
-                    }
+                    cands.push((bending(m0, d0, s.mid(), s.d), s));
                 }
-                match best {
-                    Some((_, s)) if resolved => return Exit::Continue(s),
-                    Some((e, s)) if fallback.as_ref().is_none_or(|f| e < f.0) => {
-                        fallback = Some((e, s));
-                    }
-                    _ => {}
+                cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+                if resolved && cands.len() >= 2 {
+                    self.order_by_pairing(m0, &mut cands);
+                }
+                if resolved && !cands.is_empty() {
+                    return Exit::Continue(cands.into_iter().map(|c| c.1).collect());
+                }
+                if let Some(&(e, s)) = cands.first()
+                    && fallback.as_ref().is_none_or(|f| e < f.0)
+                {
+                    fallback = Some((e, s));
                 }
             }
             r += 0.5 * w.max(2.0);
         }
         match fallback {
-            Some((_, s)) => Exit::Continue(s),
+            Some((_, s)) => Exit::Continue(vec![s]),
             None => Exit::Ambiguous,
         }
+    }
+
+    /// Rope arms leaving a blob: where a circle of `radius` about `c` meets rope, each as a
+    /// section directed outward. Empty when the circle still runs along merged rope.
+    fn arms(&self, c: P2, radius: f64) -> Vec<Section> {
+        let w = self.w;
+        let th = self.ch.threshold;
+        let da = (0.7 / radius).min(0.05);
+        let n = (std::f64::consts::TAU / da).ceil() as usize;
+        let da = std::f64::consts::TAU / n as f64;
+        let at = |i: usize| rot(V2::new(1.0, 0.0), i as f64 * da);
+        let inside: Vec<bool> = (0..n)
+            .map(|i| {
+                let p = c + at(i) * radius;
+                self.ch.contains(p) && self.ch.sample(p) > th
+            })
+            .collect();
+        let Some(first_out) = inside.iter().position(|&b| !b) else {
+            return Vec::new();
+        };
+        let mut arms = Vec::new();
+        let mut k = 0;
+        while k < n {
+            if !inside[(first_out + k) % n] {
+                k += 1;
+                continue;
+            }
+            let a = k;
+            while k < n && inside[(first_out + k) % n] {
+                k += 1;
+            }
+            let len = (k - a) as f64 * da * radius;
+            if len < 0.3 * w {
+                continue;
+            }
+            if len > 2.5 * w + 2.0 {
+                return Vec::new();
+            }
+            let mid = first_out as f64 + (a + k - 1) as f64 * 0.5;
+            let dir = rot(V2::new(1.0, 0.0), mid * da);
+            let p = c + dir * radius;
+            let Some(mut s) = self.acquire(p, dir, 50f64.to_radians(), 1.5 * w + 2.0) else {
+                return Vec::new();
+            };
+            if !(0.6 * w..1.4 * w + 1.0).contains(&s.width()) {
+                return Vec::new();
+            }
+            if s.d.dot(&dir) < 0.0 {
+                s.d = -s.d;
+                std::mem::swap(&mut s.l, &mut s.r);
+            }
+            arms.push(s);
+        }
+        arms
+    }
+
+    /// Reorders the candidate continuations at a crossing by the pairing of all four arms
+    /// (mBEST): the incoming arm joins one candidate and the two arms left join each other,
+    /// and the pairing with the least total bending wins. Choosing by the incoming strand's
+    /// bending alone takes the straighter way even when that leaves the other strand a sharp
+    /// V (two strands touching is not what a crossing looks like; an X is). Left as it was
+    /// unless exactly four arms are seen.
+    fn order_by_pairing(&self, m0: P2, cands: &mut [(f64, Section)]) {
+        let w = self.w;
+        let mean = cands
+            .iter()
+            .fold(V2::zeros(), |a, c| a + c.1.mid().coords)
+            / cands.len() as f64;
+        let c = m0 + (P2::from(mean) - m0) * 0.5;
+        let radius = cands
+            .iter()
+            .map(|k| (k.1.mid() - c).norm())
+            .sum::<f64>()
+            / cands.len() as f64
+            + 0.25 * w;
+        if radius < w {
+            return;
+        }
+        let arms = self.arms(c, radius);
+        if arms.len() != 4 {
+            return;
+        }
+        let unit = |v: V2| v / v.norm().max(1e-9);
+        let back = unit(m0 - c);
+        let Some(inc) = (0..4).max_by(|&i, &j| {
+            unit(arms[i].mid() - c)
+                .dot(&back)
+                .total_cmp(&unit(arms[j].mid() - c).dot(&back))
+        }) else {
+            return;
+        };
+        if unit(arms[inc].mid() - c).dot(&back) < 0.5 {
+            return;
+        }
+        let join = |a: &Section, b: &Section| {
+            bending(a.mid(), -a.d, b.mid(), b.d).min(bending(b.mid(), -b.d, a.mid(), a.d))
+        };
+        let mut costs = Vec::with_capacity(cands.len());
+        let mut used = [false; 4];
+        for (_, s) in cands.iter() {
+            let dir = unit(s.mid() - c);
+            let Some(j) = (0..4)
+                .filter(|&j| j != inc)
+                .max_by(|&i, &j| {
+                    unit(arms[i].mid() - c)
+                        .dot(&dir)
+                        .total_cmp(&unit(arms[j].mid() - c).dot(&dir))
+                })
+            else {
+                return;
+            };
+            if unit(arms[j].mid() - c).dot(&dir) < 0.8 || used[j] {
+                return;
+            }
+            used[j] = true;
+            let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
+            costs.push(join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]));
+        }
+        for (k, c) in costs.into_iter().enumerate() {
+            cands[k].0 = c;
+        }
+        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
 
     /// Puts the free end of the midline half a width inside the rope's tip (the centre of the
@@ -644,7 +827,8 @@ enum Event {
 }
 
 enum Exit {
-    Continue(Section),
+    /// The candidate continuations, least bending first.
+    Continue(Vec<Section>),
     End,
     Ambiguous,
 }
