@@ -92,6 +92,8 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
     r.over_under_accuracy_depth = d.over_under_accuracy;
     r.gauss_exact_rate_depth = d.gauss_exact_rate;
     r.over_under_accuracy_intensity = n.over_under_accuracy;
+    r.over_under_accuracy_found_depth = d.over_under_accuracy_found;
+    r.over_under_accuracy_found_intensity = n.over_under_accuracy_found;
     r.gauss_exact_rate_intensity = n.gauss_exact_rate;
     r.over_under_source = if a.intensity_only {
         "intensity"
@@ -105,8 +107,8 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
     } else {
         println!(
             "{} images (seed {}), {:.2} crossings each\ngauss exact {:.1}%  crossing count {:.1}%  \
-             over/under {:.1}% (depth {:.1}%, intensity only {:.1}%; gauss exact intensity only \
-             {:.1}%)\ncontour RMS {:.3} px  median {:.2} ms  p95 {:.2} ms  errors {}  \
+             over/under {:.1}% (depth {:.1}%, intensity only {:.1}%; of crossings found: depth \
+             {:.1}%, intensity {:.1}%; gauss exact intensity only {:.1}%)\ncontour RMS {:.3} px  median {:.2} ms  p95 {:.2} ms  errors {}  \
              (sample made in {:.1} ms median)",
             r.images,
             r.seed,
@@ -116,6 +118,8 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
             100.0 * r.over_under_accuracy,
             100.0 * r.over_under_accuracy_depth,
             100.0 * r.over_under_accuracy_intensity,
+            100.0 * r.over_under_accuracy_found_depth,
+            100.0 * r.over_under_accuracy_found_intensity,
             100.0 * r.gauss_exact_rate_intensity,
             r.contour_rms_px,
             r.ms_median,

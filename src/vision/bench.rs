@@ -37,6 +37,9 @@ pub struct VisionBenchReport {
     pub gauss_exact_rate: f64,
     pub crossing_count_accuracy: f64,
     pub over_under_accuracy: f64,
+    /// Over/under right among the true crossings that were found (a traced crossing within
+    /// three widths): the decision itself, apart from tracking failures.
+    pub over_under_accuracy_found: f64,
     pub contour_rms_px: f64,
     pub ms_median: f64,
     pub ms_p95: f64,
@@ -51,6 +54,8 @@ pub struct VisionBenchReport {
     pub gauss_exact_rate_depth: f64,
     /// The same from the intensity image alone (no depth given to `trace`).
     pub over_under_accuracy_intensity: f64,
+    pub over_under_accuracy_found_depth: f64,
+    pub over_under_accuracy_found_intensity: f64,
     pub gauss_exact_rate_intensity: f64,
     /// Median time to make one sample (random rope, checks, render), ms.
     pub render_ms_median: f64,
@@ -315,6 +320,8 @@ pub struct Outcome {
     pub gauss_exact: bool,
     pub count_ok: bool,
     pub over_under: (usize, usize),
+    /// True crossings with a traced crossing within 3 widths (the over/under decisions made).
+    pub matched: usize,
     pub sq_err: f64,
     pub points: usize,
     pub ms: f64,
@@ -343,6 +350,7 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
             gauss_exact: false,
             count_ok: false,
             over_under: (0, sample.truth.crossings.len()),
+            matched: 0,
             sq_err: 0.0,
             points: 0,
             ms: 0.0,
@@ -352,7 +360,7 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
     let gauss_exact = error.is_none() && t.graph.gauss_code() == sample.truth.gauss_code();
     let count_ok = t.graph.crossings.len() == sample.truth.crossings.len();
     // Over/under: each true crossing matched to the nearest traced one within 3 rope widths.
-    let mut ok = 0;
+    let (mut ok, mut matched) = (0, 0);
     for c in &sample.truth.crossings {
         let pc = cal.to_pixel(c.at);
         let near = t
@@ -363,9 +371,12 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
             .min_by(|a, b| a.0.total_cmp(&b.0));
         if let Some((dist, k)) = near
             && dist < 3.0 * t.width_px.max(3.0)
-            && (k.over_arc_length < k.under_arc_length) == (c.over_arc_length < c.under_arc_length)
         {
-            ok += 1;
+            matched += 1;
+            if (k.over_arc_length < k.under_arc_length) == (c.over_arc_length < c.under_arc_length)
+            {
+                ok += 1;
+            }
         }
     }
     let mut sq = 0.0;
@@ -378,6 +389,7 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
         gauss_exact,
         count_ok,
         over_under: (ok, sample.truth.crossings.len()),
+        matched,
         sq_err: sq,
         points: t.pixel_path.len(),
         ms: t.ms,
@@ -429,6 +441,10 @@ pub fn summarise(outs: &[Outcome], seed: u64, crossings: usize) -> VisionBenchRe
         } else {
             ou_ok as f64 / ou_n as f64
         },
+        over_under_accuracy_found: {
+            let m: usize = outs.iter().map(|o| o.matched).sum();
+            if m == 0 { 1.0 } else { ou_ok as f64 / m as f64 }
+        },
         contour_rms_px: if pts == 0 {
             0.0
         } else {
@@ -442,6 +458,8 @@ pub fn summarise(outs: &[Outcome], seed: u64, crossings: usize) -> VisionBenchRe
         over_under_accuracy_depth: f64::NAN,
         gauss_exact_rate_depth: f64::NAN,
         over_under_accuracy_intensity: f64::NAN,
+        over_under_accuracy_found_depth: f64::NAN,
+        over_under_accuracy_found_intensity: f64::NAN,
         gauss_exact_rate_intensity: f64::NAN,
         render_ms_median: f64::NAN,
     }

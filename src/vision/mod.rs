@@ -257,7 +257,7 @@ pub fn trace_with(
     // The tracker works with pixel centres at integer coordinates; the camera's pixel u
     // covers [u, u + 1), so its centre is at u + 0.5.
     let path: Vec<P2> = track.path.iter().map(|p| p + V2::new(0.5, 0.5)).collect();
-    let traced = build(&ch, depth, calib, path, track.width, warnings, t0)?;
+    let traced = build(image, &ch, depth, calib, path, track.width, warnings, t0)?;
     match track.stop {
         Stop::Lost(p) => Err(VisionError::TrackingLost {
             u: p.x + 0.5,
@@ -308,7 +308,9 @@ impl<'a> PixelPath<'a> {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn build(
+    image: &RgbImage,
     ch: &Channel,
     depth: Option<&DepthMap>,
     calib: &Calibration,
@@ -360,7 +362,7 @@ fn build(
             return Ok(first);
         }
         Ok(over_under::first_over_by_intensity(
-            ch, width, &f1, &f2, dirs,
+            image, width, &f1, &f2, dirs,
         ))
     };
     let mut graph = match KnotGraph::from_centerline_with(&table, &rule) {
