@@ -1,5 +1,5 @@
 //! The overhead renderer: geometry of the depth image, the darker band on an under-strand,
-//! determinism, the render truth, and speed.
+//! determinism, sensor noise and texture, the render truth.
 
 use knotwork::camera::Camera;
 use knotwork::geometry::P3;
@@ -80,13 +80,13 @@ fn the_same_seed_renders_the_same_image_and_truth_matches_the_world() {
     let w2 = World::random_start(spec, 3, &StartOptions::default()).unwrap();
     assert_eq!(w1.centerline(), w2.centerline());
     let r = Renderer::new(Camera::default(), RenderOptions::harsh());
-    let clock = std::time::Instant::now();
     let a = r.render(&w1);
-    let ms = clock.elapsed().as_secs_f64() * 1000.0;
     let b = r.render(&w2);
     assert_eq!(a.rgb.as_raw(), b.rgb.as_raw());
-    // Generous: tests run unoptimised and in parallel; the bench measures the real cost.
-    assert!(ms < 1000.0, "render took {ms} ms");
+    // A second renderer with the same options draws the same frame (the cached table texture
+    // and noise pattern depend only on the options); the speed is in benches/vision.rs.
+    let r2 = Renderer::new(Camera::default(), RenderOptions::harsh());
+    assert_eq!(r2.render(&w1).rgb.as_raw(), a.rgb.as_raw());
     let truth = render::truth_json(&w1, &Camera::default(), 3).unwrap();
     assert_eq!(truth["crossings"], 0);
     assert_eq!(
@@ -101,4 +101,38 @@ fn the_same_seed_renders_the_same_image_and_truth_matches_the_world() {
         u < 10.0 || v < 10.0 || u > 630.0 || v > 470.0,
         "entry at ({u}, {v})"
     );
+}
+
+#[test]
+fn sensor_noise_has_the_asked_spread_and_the_table_its_texture() {
+    let cam = Camera::default();
+    let spread = |o: RenderOptions| {
+        let f = Renderer::new(cam.clone(), o).render_rope(&crossing(), 0.01, [230, 230, 220]);
+        // A patch of bare table well away from the rope (rows 400.., columns 20..220).
+        let mut v = Vec::new();
+        for y in 400..470 {
+            for x in 20..220 {
+                v.push(f.rgb.get_pixel(x, y).0[1] as f64);
+            }
+        }
+        let m = v.iter().sum::<f64>() / v.len() as f64;
+        (v.iter().map(|x| (x - m).powi(2)).sum::<f64>() / v.len() as f64).sqrt()
+    };
+    let flat = RenderOptions {
+        noise_sigma: 0.0,
+        table_texture: false,
+        blur: false,
+        ..RenderOptions::clean()
+    };
+    assert!(spread(flat.clone()) < 0.6, "{}", spread(flat.clone()));
+    let noisy = spread(RenderOptions {
+        noise_sigma: 6.0,
+        ..flat.clone()
+    });
+    assert!((noisy - 6.0).abs() < 0.6, "noise sd {noisy}");
+    let grain = spread(RenderOptions {
+        table_texture: true,
+        ..flat
+    });
+    assert!(grain > 2.0, "texture sd {grain}");
 }

@@ -128,3 +128,97 @@ fn vision_json_has_the_documented_keys() {
     assert_eq!(v["segments"][0]["index"], 0);
     assert!(v["segments"][0]["pixels"].as_array().unwrap().len() > 100);
 }
+
+/// An L-shaped rope 10 px wide: in from the left border along v = 120, a quarter turn of
+/// radius 60 px about (240, 180), then down u = 300 to the bottom border (the tail runs out of
+/// view).
+fn ell() -> RgbImage {
+    let mut img = RgbImage::from_pixel(640, 480, Rgb([20, 20, 20]));
+    for y in 0..480u32 {
+        for x in 0..640u32 {
+            let (u, v) = (x as f64 + 0.5, y as f64 + 0.5);
+            let d = if u <= 240.0 {
+                (v - 120.0).abs()
+            } else if v >= 180.0 {
+                (u - 300.0).abs()
+            } else if v <= 180.0 && u >= 240.0 {
+                ((u - 240.0).hypot(v - 180.0) - 60.0).abs()
+            } else {
+                f64::INFINITY
+            };
+            if d < 5.0 {
+                img.put_pixel(x, y, Rgb([230, 120, 150]));
+            }
+        }
+    }
+    img
+}
+
+#[test]
+fn vision_standing_hint_picks_the_border_run_where_the_rope_is_held() {
+    let img = ell();
+    let c = cal(&img);
+    for (hint, near) in [((0.0, 120.0), (0.0, 120.0)), ((300.0, 479.0), (301.0, 480.0))] {
+        let o = vision::TraceOptions {
+            standing_hint: Some(knotwork::geometry::P2::new(hint.0, hint.1)),
+            ..Default::default()
+        };
+        let t = vision::trace_with(&img, None, &c, &o).unwrap();
+        let s = t.pixel_path[0];
+        assert!(
+            (s.x - near.0).abs() < 3.0 && (s.y - near.1).abs() < 3.0,
+            "hint {hint:?}: standing end at {s:?}"
+        );
+        let e = *t.pixel_path.last().unwrap();
+        assert!(
+            (e - s).norm() > 400.0,
+            "hint {hint:?}: the whole rope is traced ({s:?} to {e:?})"
+        );
+        assert!(
+            t.warnings.iter().any(|w| w.contains("leaves the image again")),
+            "{:?}",
+            t.warnings
+        );
+    }
+}
+
+#[test]
+fn vision_a_heap_of_rope_is_refused_or_traced_sanely_never_garbage() {
+    // A rope from the left border into a flat heap with holes (rope pressed into a mat with
+    // gaps, as after a failed drop): whatever the tracker does inside, the answer is an error
+    // that says where, or a graph with a plausible number of crossings.
+    let mut img = RgbImage::from_pixel(640, 480, Rgb([20, 20, 20]));
+    for x in 0..260 {
+        for y in 235..245 {
+            img.put_pixel(x, y, Rgb([230, 120, 150]));
+        }
+    }
+    for y in 150..330 {
+        for x in 250..430 {
+            let hole = (x / 14 + y / 14) % 3 == 0 && (x % 14) > 4 && (y % 14) > 4;
+            if !hole {
+                img.put_pixel(x, y, Rgb([230, 120, 150]));
+            }
+        }
+    }
+    match vision::trace(&img, None, &cal(&img)) {
+        Ok(t) => assert!(
+            t.graph.crossings.len() <= vision::MAX_CROSSINGS,
+            "{} crossings",
+            t.graph.crossings.len()
+        ),
+        Err(e) => {
+            let m = e.to_string();
+            assert!(m.contains("pixel ("), "the error says where: {m}");
+            if let VisionError::TrackingLost {
+                partial: Some(p), ..
+            }
+            | VisionError::Retraced {
+                partial: Some(p), ..
+            } = &e
+            {
+                assert!(p.graph.crossings.len() <= vision::MAX_CROSSINGS);
+            }
+        }
+    }
+}

@@ -53,3 +53,26 @@ fn vision_rendered_depth_and_intensity_agree_on_a_single_crossing() {
         "intensity {by_shade}/{n}"
     );
 }
+
+#[test]
+fn vision_rendered_over_under_from_intensity_matches_depth() {
+    // Ropes with 1–4 crossings, every preset, noise and lighting varied: over/under decided
+    // from the image alone against the truth, at the crossings the trace found.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let (mut ok_i, mut ok_d, mut found_i, mut found_d) = (0, 0, 0, 0);
+    for i in 0..30 {
+        let Some(s) = bench::make_sample(&mut rng, i, 1 + i % 4) else {
+            continue;
+        };
+        let d = bench::score(&s, true);
+        let n = bench::score(&s, false);
+        ok_d += d.over_under.0;
+        found_d += d.matched;
+        ok_i += n.over_under.0;
+        found_i += n.matched;
+    }
+    eprintln!("depth {ok_d}/{found_d}, intensity {ok_i}/{found_i}");
+    assert!(found_i >= 40, "{found_i} crossings found");
+    assert!(ok_d as f64 >= 0.97 * found_d as f64, "depth {ok_d}/{found_d}");
+    assert!(ok_i as f64 >= 0.9 * found_i as f64, "intensity {ok_i}/{found_i}");
+}
