@@ -49,15 +49,15 @@ fn vision_real_photos_are_traced_end_to_end_with_high_coverage() {
             t.graph.gauss_code()
         ));
         assert!(
-            dice >= 0.94,
-            "img{n}: DICE {dice:.4} < 0.94\n{}",
+            dice >= 0.97,
+            "img{n}: DICE {dice:.4} < 0.97\n{}",
             report.join("\n")
         );
         total += dice;
     }
     let mean = total / PHOTOS.len() as f64;
     eprintln!("{}\nmean dice {mean:.4}", report.join("\n"));
-    assert!(mean >= 0.96, "mean DICE {mean:.4} < 0.96");
+    assert!(mean >= 0.975, "mean DICE {mean:.4} < 0.975");
 }
 
 #[test]

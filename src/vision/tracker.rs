@@ -325,46 +325,38 @@ impl<'a> Tracker<'a> {
         let mut path = vec![start];
         let mut blobs = Vec::new();
         let mut sec = s1;
-        // Choices made at blobs, for going back when the track runs into traced rope again.
+        // Choices made at blobs, for going back when the track runs into traced rope again or
+        // ends leaving rope untraced.
         let mut decisions: Vec<Decision> = Vec::new();
         let mut backtracks = 0usize;
+        // The best finished track so far, with its untraced rope (pixels).
+        let mut best: Option<(i32, usize, Track)> = None;
         loop {
             let event = self.follow(&mut sec, &mut path);
             let last = *path.last().unwrap_or(&start);
-            match event {
+            // A finished attempt: (path, stop) to be judged.
+            let done: Option<(Vec<P2>, Stop)> = match event {
                 Event::Border => {
                     path.push(back_to_border(self.ch, last, sec.d));
-                    return Some(self.finish(path, Stop::Border(last), blobs));
+                    Some((std::mem::take(&mut path), Stop::Border(last)))
                 }
-                Event::Limit => return Some(self.finish(path, Stop::Lost(last), blobs)),
+                Event::Limit => Some((std::mem::take(&mut path), Stop::Lost(last))),
                 Event::Retrace(k) => {
                     // A wrong turn at a blob before here: take the next choice at the latest
                     // blob that has one (depth first, a bounded number of times).
                     while decisions.last().is_some_and(|d| d.rest.is_empty()) {
                         decisions.pop();
                     }
-                    if std::env::var("KW_DEBUG").is_ok() {
-                        eprintln!("retrace at {:?} (from {:?}), {} decisions", last, path[k], decisions.len());
-                    }
-                    if backtracks < MAX_BACKTRACKS
-                        && let Some(d) = decisions.last_mut()
-                    {
+                    if backtracks < MAX_BACKTRACKS && !decisions.is_empty() {
                         backtracks += 1;
-                        let s = d.rest.remove(0);
-                        path.truncate(d.path_len);
-                        blobs.truncate(d.blobs_len);
-                        self.forget_visits();
-                        let (m0, d0) = (d.m0, d.d0);
-                        let m = s.mid();
-                        hermite(&mut path, m0, d0, m, s.d);
-                        blobs.push((m0, m));
-                        sec = s;
+                        let i = decisions.len() - 1;
+                        sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
                         continue;
                     }
                     // Keep the path up to where it began to retrace.
                     path.truncate(k.max(1));
                     let at = *path.last().unwrap_or(&start);
-                    return Some(self.finish(path, Stop::Retraced(at), blobs));
+                    Some((std::mem::take(&mut path), Stop::Retraced(at)))
                 }
                 Event::Blob => {
                     // The incoming direction from before the blob began to pull the edges.
@@ -386,22 +378,152 @@ impl<'a> Tracker<'a> {
                             hermite(&mut path, last, d0, m, s.d);
                             blobs.push((last, m));
                             sec = s;
+                            None
                         }
                         Exit::End => {
                             self.end_cap(&mut path, d0);
-                            return Some(self.finish(path, Stop::FreeEnd, blobs));
+                            Some((std::mem::take(&mut path), Stop::FreeEnd))
                         }
-                        Exit::Ambiguous => {
-                            return Some(self.finish(path, Stop::Lost(last), blobs));
-                        }
+                        Exit::Ambiguous => Some((std::mem::take(&mut path), Stop::Lost(last))),
+                    }
+                }
+            };
+            let done = match done {
+                Some(d) => Some(d),
+                None if path.len() > self.max_points => {
+                    let last = *path.last().unwrap_or(&start);
+                    Some((std::mem::take(&mut path), Stop::Lost(last)))
+                }
+                None => None,
+            };
+            let Some((p, stop)) = done else { continue };
+            // Judge the attempt: a track to the free end that leaves no rope untraced is the
+            // answer; otherwise a wrong turn was taken somewhere, most likely at the blob
+            // nearest the untraced rope (a skipped loop hangs off the crossing where it was
+            // skipped), so its next continuation is tried, a bounded number of times.
+            let (gap, missed) = self.untraced(&p);
+            let rank = match stop {
+                Stop::FreeEnd => 2,
+                Stop::Border(_) => 1,
+                _ => 0,
+            };
+            let tolerable = gap as f64 <= 3.0 * self.w * self.w + 20.0;
+            let attempt_path = p.clone();
+            let track = self.finish(p, stop, blobs.clone());
+            if rank == 2 && tolerable {
+                return Some(track);
+            }
+            let better = best
+                .as_ref()
+                .is_none_or(|b| rank > b.0 || rank == b.0 && gap < b.1);
+            if better {
+                best = Some((rank, gap, track));
+            }
+            let target = decisions
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| !d.rest.is_empty())
+                .min_by(|a, b| {
+                    let da = nearest(&missed, a.1.m0);
+                    let db = nearest(&missed, b.1.m0);
+                    da.total_cmp(&db).then(b.0.cmp(&a.0))
+                })
+                .map(|(i, _)| i);
+            match target {
+                Some(i) if backtracks < MAX_BACKTRACKS => {
+                    backtracks += 1;
+                    path = attempt_path;
+                    sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
+                }
+                _ => return best.map(|b| b.2),
+            }
+        }
+    }
+
+    /// Goes back to decision `i` (dropping the later ones) and takes its next continuation:
+    /// the path and blobs are cut back to where they stood there and joined to it.
+    fn take_alternative(
+        &mut self,
+        decisions: &mut Vec<Decision>,
+        i: usize,
+        path: &mut Vec<P2>,
+        blobs: &mut Vec<(P2, P2)>,
+    ) -> Section {
+        decisions.truncate(i + 1);
+        let d = &mut decisions[i];
+        let s = d.rest.remove(0);
+        path.truncate(d.path_len);
+        blobs.truncate(d.blobs_len);
+        self.forget_visits();
+        let m = s.mid();
+        hermite(path, d.m0, d.d0, m, s.d);
+        blobs.push((d.m0, m));
+        s
+    }
+
+    /// Rope pixels of the traced rope's blob (the rope pixels joined to the path) farther than
+    /// half a width and a pixel and a half from the path: how many, and up to 256 of them.
+    fn untraced(&self, path: &[P2]) -> (usize, Vec<P2>) {
+        let (w, h) = (self.ch.width, self.ch.height);
+        if path.is_empty() {
+            return (0, Vec::new());
+        }
+        // Mask of pixels near the path.
+        let mut near = vec![false; w * h];
+        let rad = 0.5 * self.w + 1.5;
+        let ri = rad.ceil() as i64;
+        let r2 = rad * rad;
+        let mut last: Option<P2> = None;
+        for &p in path {
+            if last.is_some_and(|q| (q - p).norm() < 0.7) {
+                continue;
+            }
+            last = Some(p);
+            let (cx, cy) = (p.x.round() as i64, p.y.round() as i64);
+            for y in (cy - ri).max(0)..=(cy + ri).min(h as i64 - 1) {
+                for x in (cx - ri).max(0)..=(cx + ri).min(w as i64 - 1) {
+                    let (dx, dy) = (x as f64 - p.x, y as f64 - p.y);
+                    if dx * dx + dy * dy <= r2 {
+                        near[y as usize * w + x as usize] = true;
                     }
                 }
             }
-            if path.len() > self.max_points {
-                let last = *path.last().unwrap_or(&start);
-                return Some(self.finish(path, Stop::Lost(last), blobs));
+        }
+        // Flood the rope blob from the path's rope pixels (4-neighbours).
+        let mut seen = vec![false; w * h];
+        let mut stack: Vec<usize> = Vec::new();
+        for p in path.iter().step_by(4) {
+            let (x, y) = (p.x.round() as i64, p.y.round() as i64);
+            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && self.ch.inside_px(x, y)
+            {
+                let i = y as usize * w + x as usize;
+                if !seen[i] {
+                    seen[i] = true;
+                    stack.push(i);
+                }
             }
         }
+        let (mut count, mut missed) = (0usize, Vec::new());
+        while let Some(i) = stack.pop() {
+            let (x, y) = ((i % w) as i64, (i / w) as i64);
+            if !near[i] {
+                count += 1;
+                if missed.len() < 256 && count % 3 == 1 {
+                    missed.push(P2::new(x as f64, y as f64));
+                }
+            }
+            for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let j = ny as usize * w + nx as usize;
+                if !seen[j] && self.ch.inside_px(nx, ny) {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        (count, missed)
     }
 
     /// Empties the visit grid (after going back): the kept path is registered again on the
@@ -831,6 +953,14 @@ enum Exit {
     Continue(Vec<Section>),
     End,
     Ambiguous,
+}
+
+/// Distance from `p` to the nearest of `pts` (infinite when there are none).
+fn nearest(pts: &[P2], p: P2) -> f64 {
+    pts.iter()
+        .map(|q| (q - p).norm_squared())
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
 }
 
 /// Where the ray `p + t·d` (t ≥ 0) leaves the image rectangle.
