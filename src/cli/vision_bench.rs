@@ -63,11 +63,22 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
                 s.preset,
                 o.ms,
                 s.truth.gauss_code(),
-                if a.intensity_only { "intensity" } else { "depth" },
+                if a.intensity_only {
+                    "intensity"
+                } else {
+                    "depth"
+                },
                 o.code,
-                if a.intensity_only { "depth" } else { "intensity" },
+                if a.intensity_only {
+                    "depth"
+                } else {
+                    "intensity"
+                },
                 o2.code,
-                o.error.as_ref().map(|e| format!(" error: {e}")).unwrap_or_default(),
+                o.error
+                    .as_ref()
+                    .map(|e| format!(" error: {e}"))
+                    .unwrap_or_default(),
             );
         }
         if let Some(dir) = &a.save
@@ -77,7 +88,9 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
             let p = dir.join(format!("img{i:04}_{}.png", s.preset));
             s.rgb.save(&p).map_err(|e| CliError::io(e.to_string()))?;
             let d = dir.join(format!("img{i:04}_{}_depth.png", s.preset));
-            s.depth_mm().save(&d).map_err(|e| CliError::io(e.to_string()))?;
+            s.depth_mm()
+                .save(&d)
+                .map_err(|e| CliError::io(e.to_string()))?;
         }
         outs.push(o);
         other.push(o2);

@@ -145,6 +145,58 @@ pub struct Renderer {
     pub options: RenderOptions,
     table: Vec<[f32; 3]>,
     noise: Vec<[f32; 3]>,
+    /// The bare table as the camera sees it: sRGB before blur and noise, and the finished
+    /// 8-bit image. A frame starts from these and redraws only the tiles near the rope.
+    bg_srgb: Vec<[f32; 3]>,
+    bg: Vec<u8>,
+}
+
+/// The lighting gradient with vignetting at pixel (u, v) (1 when there is none).
+#[inline]
+fn gradient_factor(o: &RenderOptions, w: usize, h: usize, u: usize, v: usize) -> f32 {
+    if o.lighting_gradient <= 0.0 {
+        return 1.0;
+    }
+    let g = o.lighting_gradient as f32;
+    let (gx, gy) = (
+        o.gradient_angle.cos() as f32,
+        -o.gradient_angle.sin() as f32,
+    );
+    let diag = (((w * w + h * h) as f64).sqrt() / 2.0) as f32;
+    let du = (u as f32 - w as f32 / 2.0) / diag;
+    let dv = (v as f32 - h as f32 / 2.0) / diag;
+    let along = du * gx + dv * gy;
+    let r2 = du * du + dv * dv;
+    ((1.0 + g * along) * (1.0 - 0.5 * g * r2)).max(0.05)
+}
+
+/// The 3×3 binomial blur of `img` at (u, v), edges clamped.
+#[inline]
+fn blur_at(img: &[[f32; 3]], w: usize, h: usize, u: usize, v: usize) -> [f32; 3] {
+    let (u0, u2) = (u.saturating_sub(1), (u + 1).min(w - 1));
+    let (v0, v2) = (v.saturating_sub(1), (v + 1).min(h - 1));
+    let row = |y: usize| {
+        let (l, c, r) = (img[y * w + u0], img[y * w + u], img[y * w + u2]);
+        [
+            0.25 * l[0] + 0.5 * c[0] + 0.25 * r[0],
+            0.25 * l[1] + 0.5 * c[1] + 0.25 * r[1],
+            0.25 * l[2] + 0.5 * c[2] + 0.25 * r[2],
+        ]
+    };
+    let (t, c, b) = (row(v0), row(v), row(v2));
+    [
+        0.25 * t[0] + 0.5 * c[0] + 0.25 * b[0],
+        0.25 * t[1] + 0.5 * c[1] + 0.25 * b[1],
+        0.25 * t[2] + 0.5 * c[2] + 0.25 * b[2],
+    ]
+}
+
+/// Sensor noise added and rounded to 8 bits (round half up of the clamped value, the same as
+/// rounding first).
+#[inline]
+fn quantise(c: [f32; 3], n: [f32; 3]) -> [u8; 3] {
+    let q = |k: usize| ((c[k] + n[k]).clamp(0.0, 255.0) + 0.5) as u8;
+    [q(0), q(1), q(2)]
 }
 
 const KIND_TABLE: u8 = 0;
@@ -152,7 +204,7 @@ const KIND_ROPE: u8 = 1;
 const KIND_GRIPPER: u8 = 2;
 
 /// Tile size (px) of the "near rope or shadow" mask: elsewhere a pixel is plain table.
-const TILE: usize = 16;
+const TILE: usize = 8;
 
 /// Per-pixel result of rasterisation.
 #[derive(Clone, Copy)]
@@ -182,20 +234,25 @@ struct ZBuffer {
     z: Vec<f32>,
     id: Vec<u32>,
     frags: Vec<Frag>,
-    /// Tiles within one tile of anything drawn or any shadow (see [`TILE`]).
+    /// Tiles within `margin` pixels of anything drawn or any shadow (see [`TILE`]).
     busy: Vec<bool>,
+    /// How far beyond what is drawn the image can change (px): the occlusion probe's reach
+    /// and the blur's pixel, so every pixel outside the busy tiles is bare table and so is
+    /// every pixel next to one.
+    margin: i64,
     tw: usize,
     th: usize,
 }
 
 impl ZBuffer {
-    fn new(w: usize, h: usize) -> ZBuffer {
+    fn new(w: usize, h: usize, margin: i64) -> ZBuffer {
         let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
         ZBuffer {
             z: vec![0.0; w * h],
             id: vec![0; w * h],
             frags: Vec::new(),
             busy: vec![false; tw * th],
+            margin,
             tw,
             th,
         }
@@ -221,23 +278,18 @@ impl ZBuffer {
         }
     }
 
-    /// Marks the tiles of a pixel box (inclusive) and their neighbours busy.
+    /// Marks busy the tiles that a pixel box (inclusive) widened by the margin touches.
     fn mark(&mut self, u0: i64, u1: i64, v0: i64, v1: i64) {
-        let t = TILE as i64;
-        let x0 = (u0.div_euclid(t) - 1).max(0);
-        let x1 = (u1.div_euclid(t) + 1).min(self.tw as i64 - 1);
-        let y0 = (v0.div_euclid(t) - 1).max(0);
-        let y1 = (v1.div_euclid(t) + 1).min(self.th as i64 - 1);
+        let (t, m) = (TILE as i64, self.margin);
+        let x0 = (u0 - m).div_euclid(t).max(0);
+        let x1 = (u1 + m).div_euclid(t).min(self.tw as i64 - 1);
+        let y0 = (v0 - m).div_euclid(t).max(0);
+        let y1 = (v1 + m).div_euclid(t).min(self.th as i64 - 1);
         for y in y0..=y1 {
             for x in x0..=x1 {
                 self.busy[y as usize * self.tw + x as usize] = true;
             }
         }
-    }
-
-    #[inline]
-    fn busy_at(&self, u: usize, v: usize) -> bool {
-        self.busy[(v / TILE) * self.tw + u / TILE]
     }
 }
 
@@ -321,10 +373,7 @@ struct Lattice {
 impl Lattice {
     fn new(x: (f64, f64), y: (f64, f64), seed: u64) -> Lattice {
         let (ix0, iy0) = (x.0.floor() as i64 - 1, y.0.floor() as i64 - 1);
-        let (nx, ny) = (
-            x.1.floor() as i64 - ix0 + 3,
-            y.1.floor() as i64 - iy0 + 3,
-        );
+        let (nx, ny) = (x.1.floor() as i64 - ix0 + 3, y.1.floor() as i64 - iy0 + 3);
         let mut vals = Vec::with_capacity((nx * ny) as usize);
         for j in 0..ny {
             for i in 0..nx {
@@ -401,18 +450,39 @@ impl Renderer {
         let noise = if sigma > 0.0 {
             let s = options.seed.wrapping_mul(31);
             (0..w * h)
-                .map(|i| {
-                    [0, 1, 2].map(|ch| sigma * gauss(splitmix(s ^ ((i * 3 + ch) as u64))))
-                })
+                .map(|i| [0, 1, 2].map(|ch| sigma * gauss(splitmix(s ^ ((i * 3 + ch) as u64)))))
                 .collect()
         } else {
             Vec::new()
         };
+        let lut = srgb_lut();
+        let mut bg_srgb = Vec::with_capacity(w * h);
+        for v in 0..h {
+            for u in 0..w {
+                let f = gradient_factor(&options, w, h, u, v);
+                bg_srgb.push(table[v * w + u].map(|x| linear_to_srgb_lut(lut, x * f)));
+            }
+        }
+        let mut bg = vec![0u8; w * h * 3];
+        for v in 0..h {
+            for u in 0..w {
+                let i = v * w + u;
+                let c = if options.blur {
+                    blur_at(&bg_srgb, w, h, u, v)
+                } else {
+                    bg_srgb[i]
+                };
+                let n = noise.get(i).copied().unwrap_or([0.0; 3]);
+                bg[3 * i..3 * i + 3].copy_from_slice(&quantise(c, n));
+            }
+        }
         Renderer {
             camera,
             options,
             table,
             noise,
+            bg_srgb,
+            bg,
         }
     }
 
@@ -443,7 +513,10 @@ impl Renderer {
     fn render_tubes(&self, tubes: &[Tube<'_>], gripper: Option<&super::Gripper>) -> Frame {
         let cam = &self.camera;
         let (w, h) = (cam.width as usize, cam.height as usize);
-        let mut zb = ZBuffer::new(w, h);
+        let px_per_m = cam.fx / cam.position[2];
+        // Occlusion probes reach `rad` pixels (below); the blur one more, and one for luck.
+        let rad = (0.008 * px_per_m).max(2.0);
+        let mut zb = ZBuffer::new(w, h, rad.ceil() as i64 + 2);
         let mut colours: Vec<[f32; 3]> = Vec::with_capacity(tubes.len());
         let mut seg_base = 0u32;
         let mut bases = Vec::with_capacity(tubes.len());
@@ -466,14 +539,7 @@ impl Renderer {
         let half = nalgebra::Vector3::new(light.x, light.y, light.z + 1.0).normalize();
         let (lx, ly, lz) = (light.x as f32, light.y as f32, light.z as f32);
         let (hx, hy, hz) = (half.x as f32, half.y as f32, half.z as f32);
-        let grad_dir = (
-            self.options.gradient_angle.cos() as f32,
-            -self.options.gradient_angle.sin() as f32,
-        );
-        let diag = (((w * w + h * h) as f64).sqrt() / 2.0) as f32;
-        let px_per_m = cam.fx / cam.position[2];
         // Occlusion probe offsets (8 directions at a fixed radius).
-        let rad = (0.008 * px_per_m).max(2.0);
         let probes: [(isize, isize); 8] = std::array::from_fn(|k| {
             let a = k as f64 * std::f64::consts::FRAC_PI_4;
             (
@@ -482,26 +548,21 @@ impl Renderer {
             )
         });
         let lut = srgb_lut();
-        let g = self.options.lighting_gradient as f32;
-        // Per-column parts of the lighting gradient.
-        let cols: Vec<(f32, f32)> = (0..w)
-            .map(|u| {
-                let du = (u as f32 - w as f32 / 2.0) / diag;
-                (du * grad_dir.0, du * du)
-            })
-            .collect();
         let table_shade_den = 0.3 + 0.7 * lz;
-        let mut srgb = vec![[0f32; 3]; w * h];
-        for v in 0..h {
-            let dv = (v as f32 - h as f32 / 2.0) / diag;
-            let (row_along, row_r2) = (dv * grad_dir.1, dv * dv);
-            for u in 0..w {
-                let i = v * w + u;
-                let busy = zb.busy_at(u, v);
-                let mut c = if !busy {
-                    // Plain table, fully lit.
-                    self.table[i]
-                } else {
+        // Only the busy tiles differ from the bare table: shade them over its sRGB image.
+        let mut srgb = self.bg_srgb.clone();
+        let tiles: Vec<(usize, usize)> = (0..zb.th)
+            .flat_map(|ty| (0..zb.tw).map(move |tx| (tx, ty)))
+            .filter(|&(tx, ty)| zb.busy[ty * zb.tw + tx])
+            .collect();
+        let pixels = |&(tx, ty): &(usize, usize)| {
+            (ty * TILE..((ty + 1) * TILE).min(h))
+                .flat_map(move |v| (tx * TILE..((tx + 1) * TILE).min(w)).map(move |u| (u, v)))
+        };
+        for (u, v) in tiles.iter().flat_map(pixels) {
+            let i = v * w + u;
+            {
+                let c = {
                     let f = zb.frag(i);
                     let mut lit = 1.0f32;
                     if let Some(map) = shadow_map.as_ref() {
@@ -569,32 +630,26 @@ impl Renderer {
                         }
                     }
                 };
-                if g > 0.0 {
-                    let (ca, cr2) = cols[u];
-                    let along = ca + row_along;
-                    let r2 = cr2 + row_r2;
-                    let f = ((1.0 + g * along) * (1.0 - 0.5 * g * r2)).max(0.05);
-                    c = c.map(|x| x * f);
-                }
-                srgb[i] = c.map(|x| linear_to_srgb_lut(lut, x));
+                let f = gradient_factor(&self.options, w, h, u, v);
+                srgb[i] = [
+                    linear_to_srgb_lut(lut, c[0] * f),
+                    linear_to_srgb_lut(lut, c[1] * f),
+                    linear_to_srgb_lut(lut, c[2] * f),
+                ];
             }
         }
-        if self.options.blur {
-            srgb = blur3(&srgb, w, h);
-        }
-        let mut raw = vec![0u8; w * h * 3];
-        if self.noise.is_empty() {
-            for (o, c) in raw.chunks_exact_mut(3).zip(&srgb) {
-                for ch in 0..3 {
-                    o[ch] = c[ch].round().clamp(0.0, 255.0) as u8;
-                }
-            }
-        } else {
-            for ((o, c), n) in raw.chunks_exact_mut(3).zip(&srgb).zip(&self.noise) {
-                for ch in 0..3 {
-                    o[ch] = (c[ch] + n[ch]).round().clamp(0.0, 255.0) as u8;
-                }
-            }
+        // Blur, noise and quantisation, again only in the busy tiles (their outer ring is bare
+        // table, so the pixels beyond them keep the background's values).
+        let mut raw = self.bg.clone();
+        for (u, v) in tiles.iter().flat_map(pixels) {
+            let i = v * w + u;
+            let c = if self.options.blur {
+                blur_at(&srgb, w, h, u, v)
+            } else {
+                srgb[i]
+            };
+            let n = self.noise.get(i).copied().unwrap_or([0.0; 3]);
+            raw[3 * i..3 * i + 3].copy_from_slice(&quantise(c, n));
         }
         let rgb = RgbImage::from_raw(cam.width, cam.height, raw)
             .unwrap_or_else(|| RgbImage::new(cam.width, cam.height));
@@ -814,7 +869,9 @@ struct TableTexture {
 
 impl TableTexture {
     fn new(x: (f64, f64), y: (f64, f64), seed: u64) -> TableTexture {
-        let l = |fx: f64, fy: f64, s: u64| Lattice::new((x.0 * fx, x.1 * fx), (y.0 * fy, y.1 * fy), seed ^ s);
+        let l = |fx: f64, fy: f64, s: u64| {
+            Lattice::new((x.0 * fx, x.1 * fx), (y.0 * fy, y.1 * fy), seed ^ s)
+        };
         TableTexture {
             warp: l(8.0, 8.0, 11),
             grain: l(3.0, 40.0, 5),
@@ -831,8 +888,8 @@ impl TableTexture {
             .sin()
             * 0.5
             + 0.5) as f32;
-        let blotch = self.blotch.noise(x * 12.0, y * 12.0) * 0.6
-            + self.fine.noise(x * 40.0, y * 40.0) * 0.4;
+        let blotch =
+            self.blotch.noise(x * 12.0, y * 12.0) * 0.6 + self.fine.noise(x * 40.0, y * 40.0) * 0.4;
         let speck = self.speck.noise(x * 600.0, y * 600.0);
         0.78 + 0.12 * grain + 0.16 * blotch + 0.06 * speck
     }
@@ -850,29 +907,6 @@ fn table_texture(x: f64, y: f64, seed: u64) -> f32 {
         + value_noise(x * 40.0, y * 40.0, seed ^ 7) * 0.4;
     let speck = value_noise(x * 600.0, y * 600.0, seed ^ 13);
     0.78 + 0.12 * grain + 0.16 * blotch + 0.06 * speck
-}
-
-/// A separable 3×3 binomial blur.
-fn blur3(img: &[[f32; 3]], w: usize, h: usize) -> Vec<[f32; 3]> {
-    let mut tmp = vec![[0f32; 3]; w * h];
-    for v in 0..h {
-        for u in 0..w {
-            let l = img[v * w + u.saturating_sub(1)];
-            let c = img[v * w + u];
-            let r = img[v * w + (u + 1).min(w - 1)];
-            tmp[v * w + u] = [0, 1, 2].map(|k| 0.25 * l[k] + 0.5 * c[k] + 0.25 * r[k]);
-        }
-    }
-    let mut out = vec![[0f32; 3]; w * h];
-    for v in 0..h {
-        for u in 0..w {
-            let t = tmp[v.saturating_sub(1) * w + u];
-            let c = tmp[v * w + u];
-            let b = tmp[(v + 1).min(h - 1) * w + u];
-            out[v * w + u] = [0, 1, 2].map(|k| 0.25 * t[k] + 0.5 * c[k] + 0.25 * b[k]);
-        }
-    }
-    out
 }
 
 /// The ground truth of a rendered world (docs/formats.md, "Render truth"): the centreline in
@@ -931,7 +965,10 @@ mod tests {
             let x = -0.45 + 0.9 * (k as f64 * 0.618_034).fract();
             let y = -0.34 + 0.68 * (k as f64 * 0.414_214).fract();
             assert_eq!(tex.at(x, y), table_texture(x, y, 7), "at ({x}, {y})");
-            assert_eq!(tex.speck.noise(x * 600.0, y * 600.0), value_noise(x * 600.0, y * 600.0, 7 ^ 13));
+            assert_eq!(
+                tex.speck.noise(x * 600.0, y * 600.0),
+                value_noise(x * 600.0, y * 600.0, 7 ^ 13)
+            );
         }
     }
 

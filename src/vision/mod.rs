@@ -256,7 +256,8 @@ pub fn trace_with(
     }
     // The tracker works with pixel centres at integer coordinates; the camera's pixel u
     // covers [u, u + 1), so its centre is at u + 0.5.
-    let path: Vec<P2> = track.path.iter().map(|p| p + V2::new(0.5, 0.5)).collect();
+    let mut path: Vec<P2> = track.path.iter().map(|p| p + V2::new(0.5, 0.5)).collect();
+    untangle(&mut path, track.width);
     let traced = build(image, &ch, depth, calib, path, track.width, warnings, t0)?;
     match track.stop {
         Stop::Lost(p) => Err(VisionError::TrackingLost {
@@ -270,6 +271,107 @@ pub fn trace_with(
             partial: Some(Box::new(traced)),
         }),
         _ => Ok(traced),
+    }
+}
+
+/// Self-intersections of a polyline: (segment i, segment j > i + 1, point).
+fn self_intersections(path: &[P2]) -> Vec<(usize, usize, P2)> {
+    let n = path.len();
+    let mut out = Vec::new();
+    if n < 4 {
+        return out;
+    }
+    let cell = 6.0;
+    let key = |p: &P2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for i in 0..n - 1 {
+        let (a, b) = (key(&path[i]), key(&path[i + 1]));
+        for x in a.0.min(b.0)..=a.0.max(b.0) {
+            for y in a.1.min(b.1)..=a.1.max(b.1) {
+                grid.entry((x, y)).or_default().push(i);
+            }
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    for segs in grid.values() {
+        for (k, &i) in segs.iter().enumerate() {
+            for &j in &segs[k + 1..] {
+                let (i, j) = (i.min(j), i.max(j));
+                if j < i + 2 || !seen.insert((i, j)) {
+                    continue;
+                }
+                if let Some((t, _)) = crate::geometry::segment_intersection(
+                    &path[i],
+                    &path[i + 1],
+                    &path[j],
+                    &path[j + 1],
+                ) {
+                    out.push((i, j, path[i] + (path[i + 1] - path[i]) * t));
+                }
+            }
+        }
+    }
+    out.sort_by_key(|c| (c.0, c.1));
+    out
+}
+
+/// Removes weaving at crossings: where the midline passes the same strand more than once
+/// within a width and a half (two, three, … intersections of the same two stretches of
+/// rope), the later stretch is replaced by its chord over the cluster, so an odd cluster
+/// leaves the one crossing there is and an even one none. A rope never crosses itself twice
+/// that close (the strands would have to fold back within a diameter), so such clusters are
+/// artefacts of the midline being interpolated through the shared patch.
+fn untangle(path: &mut Vec<P2>, width: f64) {
+    for _ in 0..8 {
+        let xs = self_intersections(path);
+        if xs.len() < 2 {
+            return;
+        }
+        let mut cum = Vec::with_capacity(path.len());
+        let mut acc = 0.0;
+        for (k, p) in path.iter().enumerate() {
+            if k > 0 {
+                acc += (p - path[k - 1]).norm();
+            }
+            cum.push(acc);
+        }
+        let near = |a: &(usize, usize, P2), b: &(usize, usize, P2)| {
+            (a.2 - b.2).norm() < 1.5 * width
+                && (cum[a.0] - cum[b.0]).abs() < 3.0 * width
+                && (cum[a.1] - cum[b.1]).abs() < 3.0 * width
+        };
+        let Some((x, y)) = xs
+            .iter()
+            .enumerate()
+            .find_map(|(k, a)| xs[k + 1..].iter().find(|b| near(a, b)).map(|b| (*a, *b)))
+        else {
+            return;
+        };
+        // The whole cluster around the pair.
+        let cluster: Vec<_> = xs
+            .iter()
+            .filter(|c| near(c, &x) || near(c, &y))
+            .copied()
+            .collect();
+        let j0 = cluster.iter().map(|c| c.1).min().unwrap_or(x.1);
+        let j1 = cluster.iter().map(|c| c.1).max().unwrap_or(y.1) + 1;
+        // Widen by half a width of arc each side, staying clear of the other stretch.
+        let lo_s = cum[j0] - 0.5 * width;
+        let hi_s = cum[j1.min(path.len() - 1)] + 0.5 * width;
+        let a = cum.partition_point(|&c| c < lo_s).min(j0);
+        let b = cum
+            .partition_point(|&c| c <= hi_s)
+            .clamp(j1, path.len() - 1);
+        let i_max = cluster.iter().map(|c| c.0).max().unwrap_or(x.0);
+        if a <= i_max + 1 || b <= a + 1 {
+            return;
+        }
+        let (pa, pb) = (path[a], path[b]);
+        let steps = (pb - pa).norm().ceil().max(1.0) as usize;
+        let chord: Vec<P2> = (1..steps)
+            .map(|k| pa + (pb - pa) * (k as f64 / steps as f64))
+            .collect();
+        path.splice(a + 1..b, chord);
     }
 }
 

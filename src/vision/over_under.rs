@@ -9,8 +9,8 @@
 //! crossing, so over the shared patch the image varies least along the over strand's direction
 //! (see `first_over_by_intensity`).
 
-use image::RgbImage;
 use crate::geometry::{P2, V2, cross2};
+use image::RgbImage;
 
 /// A depth image: one value per pixel, any encoding in which smaller means nearer the camera
 /// (metres, millimetres, or a 16-bit PNG of either).

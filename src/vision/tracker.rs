@@ -193,10 +193,7 @@ impl<'a> Tracker<'a> {
                         // Within half a width of an old midpoint (plus the cell's spread), in
                         // the same direction to within 14°: crossing strands meet at 25° or
                         // more, so only rope traced again passes this.
-                        if (q - p).norm() < 0.5 * w + 2.0
-                            && en > 1e-9
-                            && d.dot(&e) / en > 0.97
-                        {
+                        if (q - p).norm() < 0.5 * w + 2.0 && en > 1e-9 && d.dot(&e) / en > 0.97 {
                             hit = true;
                             break 'near;
                         }
@@ -494,8 +491,7 @@ impl<'a> Tracker<'a> {
         let mut stack: Vec<usize> = Vec::new();
         for p in path.iter().step_by(4) {
             let (x, y) = (p.x.round() as i64, p.y.round() as i64);
-            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && self.ch.inside_px(x, y)
-            {
+            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && self.ch.inside_px(x, y) {
                 let i = y as usize * w + x as usize;
                 if !seen[i] {
                     seen[i] = true;
@@ -844,16 +840,9 @@ impl<'a> Tracker<'a> {
     /// unless exactly four arms are seen.
     fn order_by_pairing(&self, m0: P2, cands: &mut [(f64, Section)]) {
         let w = self.w;
-        let mean = cands
-            .iter()
-            .fold(V2::zeros(), |a, c| a + c.1.mid().coords)
-            / cands.len() as f64;
+        let mean = cands.iter().fold(V2::zeros(), |a, c| a + c.1.mid().coords) / cands.len() as f64;
         let c = m0 + (P2::from(mean) - m0) * 0.5;
-        let radius = cands
-            .iter()
-            .map(|k| (k.1.mid() - c).norm())
-            .sum::<f64>()
-            / cands.len() as f64
+        let radius = cands.iter().map(|k| (k.1.mid() - c).norm()).sum::<f64>() / cands.len() as f64
             + 0.25 * w;
         if radius < w {
             return;
@@ -881,14 +870,11 @@ impl<'a> Tracker<'a> {
         let mut used = [false; 4];
         for (_, s) in cands.iter() {
             let dir = unit(s.mid() - c);
-            let Some(j) = (0..4)
-                .filter(|&j| j != inc)
-                .max_by(|&i, &j| {
-                    unit(arms[i].mid() - c)
-                        .dot(&dir)
-                        .total_cmp(&unit(arms[j].mid() - c).dot(&dir))
-                })
-            else {
+            let Some(j) = (0..4).filter(|&j| j != inc).max_by(|&i, &j| {
+                unit(arms[i].mid() - c)
+                    .dot(&dir)
+                    .total_cmp(&unit(arms[j].mid() - c).dot(&dir))
+            }) else {
                 return;
             };
             if unit(arms[j].mid() - c).dot(&dir) < 0.8 || used[j] {
