@@ -158,7 +158,10 @@ fn ell() -> RgbImage {
 fn vision_standing_hint_picks_the_border_run_where_the_rope_is_held() {
     let img = ell();
     let c = cal(&img);
-    for (hint, near) in [((0.0, 120.0), (0.0, 120.0)), ((300.0, 479.0), (301.0, 480.0))] {
+    for (hint, near) in [
+        ((0.0, 120.0), (0.0, 120.0)),
+        ((300.0, 479.0), (301.0, 480.0)),
+    ] {
         let o = vision::TraceOptions {
             standing_hint: Some(knotwork::geometry::P2::new(hint.0, hint.1)),
             ..Default::default()
@@ -175,7 +178,9 @@ fn vision_standing_hint_picks_the_border_run_where_the_rope_is_held() {
             "hint {hint:?}: the whole rope is traced ({s:?} to {e:?})"
         );
         assert!(
-            t.warnings.iter().any(|w| w.contains("leaves the image again")),
+            t.warnings
+                .iter()
+                .any(|w| w.contains("leaves the image again")),
             "{:?}",
             t.warnings
         );

@@ -73,6 +73,12 @@ fn vision_rendered_over_under_from_intensity_matches_depth() {
     }
     eprintln!("depth {ok_d}/{found_d}, intensity {ok_i}/{found_i}");
     assert!(found_i >= 40, "{found_i} crossings found");
-    assert!(ok_d as f64 >= 0.97 * found_d as f64, "depth {ok_d}/{found_d}");
-    assert!(ok_i as f64 >= 0.9 * found_i as f64, "intensity {ok_i}/{found_i}");
+    assert!(
+        ok_d as f64 >= 0.97 * found_d as f64,
+        "depth {ok_d}/{found_d}"
+    );
+    assert!(
+        ok_i as f64 >= 0.9 * found_i as f64,
+        "intensity {ok_i}/{found_i}"
+    );
 }

@@ -143,6 +143,13 @@ pub struct Tube<'a> {
 pub struct Renderer {
     pub camera: Camera,
     pub options: RenderOptions,
+    /// Shared by clones (fixed once made).
+    cache: std::sync::Arc<Cache>,
+}
+
+/// What a renderer computes once.
+#[derive(Debug)]
+struct Cache {
     table: Vec<[f32; 3]>,
     noise: Vec<[f32; 3]>,
     /// The bare table as the camera sees it: sRGB before blur and noise, and the finished
@@ -479,10 +486,12 @@ impl Renderer {
         Renderer {
             camera,
             options,
-            table,
-            noise,
-            bg_srgb,
-            bg,
+            cache: std::sync::Arc::new(Cache {
+                table,
+                noise,
+                bg_srgb,
+                bg,
+            }),
         }
     }
 
@@ -550,7 +559,7 @@ impl Renderer {
         let lut = srgb_lut();
         let table_shade_den = 0.3 + 0.7 * lz;
         // Only the busy tiles differ from the bare table: shade them over its sRGB image.
-        let mut srgb = self.bg_srgb.clone();
+        let mut srgb = self.cache.bg_srgb.clone();
         let tiles: Vec<(usize, usize)> = (0..zb.th)
             .flat_map(|ty| (0..zb.tw).map(move |tx| (tx, ty)))
             .filter(|&(tx, ty)| zb.busy[ty * zb.tw + tx])
@@ -624,7 +633,7 @@ impl Renderer {
                             [0.05 * shade, 0.05 * shade, 0.06 * shade]
                         }
                         _ => {
-                            let t = self.table[i];
+                            let t = self.cache.table[i];
                             let shade = 0.3 + 0.7 * lz * lit;
                             t.map(|c| c * shade / table_shade_den)
                         }
@@ -640,7 +649,7 @@ impl Renderer {
         }
         // Blur, noise and quantisation, again only in the busy tiles (their outer ring is bare
         // table, so the pixels beyond them keep the background's values).
-        let mut raw = self.bg.clone();
+        let mut raw = self.cache.bg.clone();
         for (u, v) in tiles.iter().flat_map(pixels) {
             let i = v * w + u;
             let c = if self.options.blur {
@@ -648,7 +657,7 @@ impl Renderer {
             } else {
                 srgb[i]
             };
-            let n = self.noise.get(i).copied().unwrap_or([0.0; 3]);
+            let n = self.cache.noise.get(i).copied().unwrap_or([0.0; 3]);
             raw[3 * i..3 * i + 3].copy_from_slice(&quantise(c, n));
         }
         let rgb = RgbImage::from_raw(cam.width, cam.height, raw)
