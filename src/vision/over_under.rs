@@ -80,8 +80,8 @@ pub fn first_over_by_depth(
 /// the over strand's surface is what the camera sees, and a tube's shading and colour hardly
 /// change along its own axis, while across it they run from one dark flank over the lit top to
 /// the other flank and on to the under strand beyond its edge. So the colour gradient energy
-/// along each strand's direction is summed over the patch (every quarter pixel, differences
-/// half a pixel either side, all three channels): the strand along which the image varies
+/// along each strand's direction is summed over the patch (every quarter pixel on a thin rope,
+/// differences half a pixel either side, all three channels): the strand along which the image varies
 /// least is over. Measured on the rendered benchmark this agrees with the depth image at about
 /// 94 % of crossings, against 82 % for comparing the strands' darkest centreline values.
 pub fn first_over_by_intensity(
@@ -99,7 +99,8 @@ pub fn first_over_by_intensity(
     let lim = 0.8 * width / sin + 2.0;
     let h = 0.5;
     let (mut e1, mut e2) = (0.0f64, 0.0f64);
-    let step = 0.25;
+    // Every quarter pixel on thin ropes; about 28 samples across a wide one.
+    let step = (width / 28.0).max(0.25);
     let n = (2.0 * lim / step).ceil() as i32;
     for iy in 0..=n {
         let y = -lim + iy as f64 * step;

@@ -398,7 +398,12 @@ impl<'a> Tracker<'a> {
             // answer; otherwise a wrong turn was taken somewhere, most likely at the blob
             // nearest the untraced rope (a skipped loop hangs off the crossing where it was
             // skipped), so its next continuation is tried, a bounded number of times.
-            let (gap, missed) = self.untraced(&p);
+            let can_go_back = decisions.iter().any(|d| !d.rest.is_empty());
+            let (gap, missed) = if can_go_back || stop != Stop::FreeEnd {
+                self.untraced(&p)
+            } else {
+                (0, Vec::new())
+            };
             let rank = match stop {
                 Stop::FreeEnd => 2,
                 Stop::Border(_) => 1,
@@ -468,11 +473,14 @@ impl<'a> Tracker<'a> {
         // Mask of pixels near the path.
         let mut near = vec![false; w * h];
         let rad = 0.5 * self.w + 1.5;
+        // Discs every `gap` px of path, a little larger so together they cover the band.
+        let gap = (0.5 * rad).max(0.7);
+        let rad = (rad * rad + 0.25 * gap * gap).sqrt();
         let ri = rad.ceil() as i64;
         let r2 = rad * rad;
         let mut last: Option<P2> = None;
-        for &p in path {
-            if last.is_some_and(|q| (q - p).norm() < 0.7) {
+        for (k, &p) in path.iter().enumerate() {
+            if k + 1 < path.len() && last.is_some_and(|q| (q - p).norm() < gap) {
                 continue;
             }
             last = Some(p);
