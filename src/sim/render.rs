@@ -198,6 +198,44 @@ fn blur_at(img: &[[f32; 3]], w: usize, h: usize, u: usize, v: usize) -> [f32; 3]
     ]
 }
 
+/// [`blur_at`] for a pixel of a busy tile: its neighbours come from `img` where their tile is
+/// busy and from the bare table `bg` elsewhere.
+#[inline]
+fn blur_busy(
+    img: &[[f32; 3]],
+    bg: &[[f32; 3]],
+    zb: &ZBuffer,
+    w: usize,
+    h: usize,
+    u: usize,
+    v: usize,
+) -> [f32; 3] {
+    let (u0, u2) = (u.saturating_sub(1), (u + 1).min(w - 1));
+    let (v0, v2) = (v.saturating_sub(1), (v + 1).min(h - 1));
+    let at = |x: usize, y: usize| {
+        let i = y * w + x;
+        if zb.busy[(y / TILE) * zb.tw + x / TILE] {
+            img[i]
+        } else {
+            bg[i]
+        }
+    };
+    let row = |y: usize| {
+        let (l, c, r) = (at(u0, y), at(u, y), at(u2, y));
+        [
+            0.25 * l[0] + 0.5 * c[0] + 0.25 * r[0],
+            0.25 * l[1] + 0.5 * c[1] + 0.25 * r[1],
+            0.25 * l[2] + 0.5 * c[2] + 0.25 * r[2],
+        ]
+    };
+    let (t, c, b) = (row(v0), row(v), row(v2));
+    [
+        0.25 * t[0] + 0.5 * c[0] + 0.25 * b[0],
+        0.25 * t[1] + 0.5 * c[1] + 0.25 * b[1],
+        0.25 * t[2] + 0.5 * c[2] + 0.25 * b[2],
+    ]
+}
+
 /// Sensor noise added and rounded to 8 bits (round half up of the clamped value, the same as
 /// rounding first).
 #[inline]
@@ -559,7 +597,8 @@ impl Renderer {
         let lut = srgb_lut();
         let table_shade_den = 0.3 + 0.7 * lz;
         // Only the busy tiles differ from the bare table: shade them over its sRGB image.
-        let mut srgb = self.cache.bg_srgb.clone();
+        // Zeroed memory is mapped lazily, so only the pages of busy tiles are ever touched.
+        let mut srgb = vec![[0f32; 3]; w * h];
         let tiles: Vec<(usize, usize)> = (0..zb.th)
             .flat_map(|ty| (0..zb.tw).map(move |tx| (tx, ty)))
             .filter(|&(tx, ty)| zb.busy[ty * zb.tw + tx])
@@ -653,7 +692,7 @@ impl Renderer {
         for (u, v) in tiles.iter().flat_map(pixels) {
             let i = v * w + u;
             let c = if self.options.blur {
-                blur_at(&srgb, w, h, u, v)
+                blur_busy(&srgb, &self.cache.bg_srgb, &zb, w, h, u, v)
             } else {
                 srgb[i]
             };
@@ -813,7 +852,9 @@ impl Renderer {
     ) -> Vec<(f32, u32)> {
         let cam = &self.camera;
         let (w, h) = (cam.width as i64, cam.height as i64);
-        let mut map = vec![(f32::NEG_INFINITY, u32::MAX); (w * h) as usize];
+        // (0, 0) is "no blocker": every blocker is above the table (z > 0), and zeroed memory
+        // is mapped lazily, so only the shadow's pages are touched.
+        let mut map = vec![(0f32, 0u32); (w * h) as usize];
         let shift = |p: &P3| {
             P3::new(
                 p.x - p.z * light.x / light.z,
