@@ -17,7 +17,7 @@
 use super::World;
 use crate::camera::Camera;
 use crate::geometry::{P2, P3};
-use image::{ImageBuffer, Luma, Rgb, RgbImage};
+use image::{ImageBuffer, Luma, RgbImage};
 
 /// What the image should look like.
 #[derive(Clone, Debug, PartialEq)]
@@ -136,17 +136,120 @@ pub struct Tube<'a> {
     pub colour: [u8; 3],
 }
 
-/// The renderer: a camera, options, and the cached table texture.
+/// The renderer: a camera, options, and what does not change from frame to frame: the table
+/// texture (linear RGB per pixel) and the sensor noise (8-bit levels per pixel and channel;
+/// the noise is a fixed pattern of the renderer's seed, as it always was).
 #[derive(Clone, Debug)]
 pub struct Renderer {
     pub camera: Camera,
     pub options: RenderOptions,
+    /// Shared by clones (fixed once made).
+    cache: std::sync::Arc<Cache>,
+}
+
+/// What a renderer computes once.
+#[derive(Debug)]
+struct Cache {
     table: Vec<[f32; 3]>,
+    noise: Vec<[f32; 3]>,
+    /// The bare table as the camera sees it: sRGB before blur and noise, and the finished
+    /// 8-bit image. A frame starts from these and redraws only the tiles near the rope.
+    bg_srgb: Vec<[f32; 3]>,
+    bg: Vec<u8>,
+}
+
+/// The lighting gradient with vignetting at pixel (u, v) (1 when there is none).
+#[inline]
+fn gradient_factor(o: &RenderOptions, w: usize, h: usize, u: usize, v: usize) -> f32 {
+    if o.lighting_gradient <= 0.0 {
+        return 1.0;
+    }
+    let g = o.lighting_gradient as f32;
+    let (gx, gy) = (
+        o.gradient_angle.cos() as f32,
+        -o.gradient_angle.sin() as f32,
+    );
+    let diag = (((w * w + h * h) as f64).sqrt() / 2.0) as f32;
+    let du = (u as f32 - w as f32 / 2.0) / diag;
+    let dv = (v as f32 - h as f32 / 2.0) / diag;
+    let along = du * gx + dv * gy;
+    let r2 = du * du + dv * dv;
+    ((1.0 + g * along) * (1.0 - 0.5 * g * r2)).max(0.05)
+}
+
+/// The 3×3 binomial blur of `img` at (u, v), edges clamped.
+#[inline]
+fn blur_at(img: &[[f32; 3]], w: usize, h: usize, u: usize, v: usize) -> [f32; 3] {
+    let (u0, u2) = (u.saturating_sub(1), (u + 1).min(w - 1));
+    let (v0, v2) = (v.saturating_sub(1), (v + 1).min(h - 1));
+    let row = |y: usize| {
+        let (l, c, r) = (img[y * w + u0], img[y * w + u], img[y * w + u2]);
+        [
+            0.25 * l[0] + 0.5 * c[0] + 0.25 * r[0],
+            0.25 * l[1] + 0.5 * c[1] + 0.25 * r[1],
+            0.25 * l[2] + 0.5 * c[2] + 0.25 * r[2],
+        ]
+    };
+    let (t, c, b) = (row(v0), row(v), row(v2));
+    [
+        0.25 * t[0] + 0.5 * c[0] + 0.25 * b[0],
+        0.25 * t[1] + 0.5 * c[1] + 0.25 * b[1],
+        0.25 * t[2] + 0.5 * c[2] + 0.25 * b[2],
+    ]
+}
+
+/// [`blur_at`] for a pixel of a busy tile: its neighbours come from `img` where their tile is
+/// busy and from the bare table `bg` elsewhere.
+#[inline]
+fn blur_busy(
+    img: &[[f32; 3]],
+    bg: &[[f32; 3]],
+    zb: &ZBuffer,
+    w: usize,
+    h: usize,
+    u: usize,
+    v: usize,
+) -> [f32; 3] {
+    let (u0, u2) = (u.saturating_sub(1), (u + 1).min(w - 1));
+    let (v0, v2) = (v.saturating_sub(1), (v + 1).min(h - 1));
+    let at = |x: usize, y: usize| {
+        let i = y * w + x;
+        if zb.busy[(y / TILE) * zb.tw + x / TILE] {
+            img[i]
+        } else {
+            bg[i]
+        }
+    };
+    let row = |y: usize| {
+        let (l, c, r) = (at(u0, y), at(u, y), at(u2, y));
+        [
+            0.25 * l[0] + 0.5 * c[0] + 0.25 * r[0],
+            0.25 * l[1] + 0.5 * c[1] + 0.25 * r[1],
+            0.25 * l[2] + 0.5 * c[2] + 0.25 * r[2],
+        ]
+    };
+    let (t, c, b) = (row(v0), row(v), row(v2));
+    [
+        0.25 * t[0] + 0.5 * c[0] + 0.25 * b[0],
+        0.25 * t[1] + 0.5 * c[1] + 0.25 * b[1],
+        0.25 * t[2] + 0.5 * c[2] + 0.25 * b[2],
+    ]
+}
+
+/// Sensor noise added and rounded to 8 bits (round half up of the clamped value, the same as
+/// rounding first).
+#[inline]
+fn quantise(c: [f32; 3], n: [f32; 3]) -> [u8; 3] {
+    let q = |k: usize| ((c[k] + n[k]).clamp(0.0, 255.0) + 0.5) as u8;
+    [q(0), q(1), q(2)]
 }
 
 const KIND_TABLE: u8 = 0;
 const KIND_ROPE: u8 = 1;
 const KIND_GRIPPER: u8 = 2;
+
+/// Tile size (px) of the "near rope or shadow" mask: elsewhere a pixel is plain table.
+const TILE: usize = 8;
 
 /// Per-pixel result of rasterisation.
 #[derive(Clone, Copy)]
@@ -160,12 +263,113 @@ struct Frag {
     phi: f32,
 }
 
+const TABLE_FRAG: Frag = Frag {
+    z: 0.0,
+    kind: KIND_TABLE,
+    seg: 0,
+    n: [0.0, 0.0, 1.0],
+    s: 0.0,
+    phi: 0.0,
+};
+
+/// The z-buffer: the height of the nearest surface at each pixel (0 = table), and for pixels
+/// covered by rope or gripper the index + 1 of its fragment (0 = table). Fragments are only
+/// kept for covered pixels, so clearing costs two small arrays, not a fragment per pixel.
+struct ZBuffer {
+    z: Vec<f32>,
+    id: Vec<u32>,
+    frags: Vec<Frag>,
+    /// Tiles within `margin` pixels of anything drawn or any shadow (see [`TILE`]).
+    busy: Vec<bool>,
+    /// How far beyond what is drawn the image can change (px): the occlusion probe's reach
+    /// and the blur's pixel, so every pixel outside the busy tiles is bare table and so is
+    /// every pixel next to one.
+    margin: i64,
+    tw: usize,
+    th: usize,
+}
+
+impl ZBuffer {
+    fn new(w: usize, h: usize, margin: i64) -> ZBuffer {
+        let (tw, th) = (w.div_ceil(TILE), h.div_ceil(TILE));
+        ZBuffer {
+            z: vec![0.0; w * h],
+            id: vec![0; w * h],
+            frags: Vec::new(),
+            busy: vec![false; tw * th],
+            margin,
+            tw,
+            th,
+        }
+    }
+
+    #[inline]
+    fn frag(&self, i: usize) -> Frag {
+        match self.id[i] {
+            0 => TABLE_FRAG,
+            k => self.frags[k as usize - 1],
+        }
+    }
+
+    #[inline]
+    fn put(&mut self, i: usize, f: Frag) {
+        self.z[i] = f.z;
+        match self.id[i] {
+            0 => {
+                self.frags.push(f);
+                self.id[i] = self.frags.len() as u32;
+            }
+            k => self.frags[k as usize - 1] = f,
+        }
+    }
+
+    /// Marks busy the tiles that a pixel box (inclusive) widened by the margin touches.
+    fn mark(&mut self, u0: i64, u1: i64, v0: i64, v1: i64) {
+        let (t, m) = (TILE as i64, self.margin);
+        let x0 = (u0 - m).div_euclid(t).max(0);
+        let x1 = (u1 + m).div_euclid(t).min(self.tw as i64 - 1);
+        let y0 = (v0 - m).div_euclid(t).max(0);
+        let y1 = (v1 + m).div_euclid(t).min(self.th as i64 - 1);
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                self.busy[y as usize * self.tw + x as usize] = true;
+            }
+        }
+    }
+}
+
 fn srgb_to_linear(c: u8) -> f32 {
     (c as f32 / 255.0).powf(2.2)
 }
 
-fn linear_to_srgb(c: f32) -> f32 {
-    c.max(0.0).powf(1.0 / 2.2) * 255.0
+/// Entries of the linear → sRGB table, indexed by the square root of the linear value over
+/// [0, `SRGB_SQRT_MAX`]; linear interpolation between entries is within 0.01 levels.
+const SRGB_LUT_N: usize = 2048;
+const SRGB_SQRT_MAX: f32 = 2.0;
+
+fn srgb_lut() -> &'static [f32] {
+    static LUT: std::sync::OnceLock<Vec<f32>> = std::sync::OnceLock::new();
+    LUT.get_or_init(|| {
+        (0..=SRGB_LUT_N + 1)
+            .map(|k| {
+                let s = k as f32 / SRGB_LUT_N as f32 * SRGB_SQRT_MAX;
+                (s * s).powf(1.0 / 2.2) * 255.0
+            })
+            .collect()
+    })
+}
+
+/// `c^(1/2.2)·255` for a linear value, by table (exact formula beyond the table's range).
+#[inline]
+fn linear_to_srgb_lut(lut: &[f32], c: f32) -> f32 {
+    let c = c.max(0.0);
+    let x = c.sqrt() * (SRGB_LUT_N as f32 / SRGB_SQRT_MAX);
+    if x >= SRGB_LUT_N as f32 {
+        return c.powf(1.0 / 2.2) * 255.0;
+    }
+    let k = x as usize;
+    let f = x - k as f32;
+    lut[k] + (lut[k + 1] - lut[k]) * f
 }
 
 fn splitmix(mut z: u64) -> u64 {
@@ -184,6 +388,7 @@ fn hash01(ix: i64, iy: i64, seed: u64) -> f32 {
 }
 
 /// Smooth value noise in [0, 1].
+#[cfg(test)]
 fn value_noise(x: f64, y: f64, seed: u64) -> f32 {
     let (fx, fy) = (x.floor(), y.floor());
     let (ix, iy) = (fx as i64, fy as i64);
@@ -199,6 +404,64 @@ fn value_noise(x: f64, y: f64, seed: u64) -> f32 {
     top + (bottom - top) * sy
 }
 
+/// Value noise with its lattice hashes computed once over a known range: the same values as
+/// `value_noise`, a table lookup instead of four hashes per call.
+struct Lattice {
+    ix0: i64,
+    iy0: i64,
+    nx: i64,
+    ny: i64,
+    seed: u64,
+    vals: Vec<f32>,
+}
+
+impl Lattice {
+    fn new(x: (f64, f64), y: (f64, f64), seed: u64) -> Lattice {
+        let (ix0, iy0) = (x.0.floor() as i64 - 1, y.0.floor() as i64 - 1);
+        let (nx, ny) = (x.1.floor() as i64 - ix0 + 3, y.1.floor() as i64 - iy0 + 3);
+        let mut vals = Vec::with_capacity((nx * ny) as usize);
+        for j in 0..ny {
+            for i in 0..nx {
+                vals.push(hash01(ix0 + i, iy0 + j, seed));
+            }
+        }
+        Lattice {
+            ix0,
+            iy0,
+            nx,
+            ny,
+            seed,
+            vals,
+        }
+    }
+
+    #[inline]
+    fn at(&self, ix: i64, iy: i64) -> f32 {
+        let (i, j) = (ix - self.ix0, iy - self.iy0);
+        if i >= 0 && j >= 0 && i < self.nx && j < self.ny {
+            self.vals[(j * self.nx + i) as usize]
+        } else {
+            hash01(ix, iy, self.seed)
+        }
+    }
+
+    #[inline]
+    fn noise(&self, x: f64, y: f64) -> f32 {
+        let (fx, fy) = (x.floor(), y.floor());
+        let (ix, iy) = (fx as i64, fy as i64);
+        let (tx, ty) = ((x - fx) as f32, (y - fy) as f32);
+        let sx = tx * tx * (3.0 - 2.0 * tx);
+        let sy = ty * ty * (3.0 - 2.0 * ty);
+        let a = self.at(ix, iy);
+        let b = self.at(ix + 1, iy);
+        let c = self.at(ix, iy + 1);
+        let d = self.at(ix + 1, iy + 1);
+        let top = a + (b - a) * sx;
+        let bottom = c + (d - c) * sx;
+        top + (bottom - top) * sy
+    }
+}
+
 /// An approximately normal deviate from a hash (sum of four uniforms, variance 1).
 fn gauss(h: u64) -> f32 {
     let u = |k: u32| ((h >> (k * 16)) & 0xFFFF) as f32 / 65535.0;
@@ -210,21 +473,63 @@ impl Renderer {
         let (w, h) = (camera.width as usize, camera.height as usize);
         let base = options.table_colour.map(srgb_to_linear);
         let mut table = Vec::with_capacity(w * h);
+        // The table points seen at the pixel centres span this range.
+        let c0 = camera.unproject(&P2::new(0.5, 0.5), 0.0);
+        let c1 = camera.unproject(&P2::new(w as f64 - 0.5, h as f64 - 0.5), 0.0);
+        let xr = (c0.x.min(c1.x), c0.x.max(c1.x));
+        let yr = (c0.y.min(c1.y), c0.y.max(c1.y));
+        let tex = options
+            .table_texture
+            .then(|| TableTexture::new(xr, yr, options.seed));
         for v in 0..h {
             for u in 0..w {
                 let p = camera.unproject(&P2::new(u as f64 + 0.5, v as f64 + 0.5), 0.0);
-                let f = if options.table_texture {
-                    table_texture(p.x, p.y, options.seed)
-                } else {
-                    1.0
+                let f = match &tex {
+                    Some(t) => t.at(p.x, p.y),
+                    None => 1.0,
                 };
                 table.push([base[0] * f, base[1] * f, base[2] * f.powf(1.1)]);
+            }
+        }
+        let sigma = options.noise_sigma as f32;
+        let noise = if sigma > 0.0 {
+            let s = options.seed.wrapping_mul(31);
+            (0..w * h)
+                .map(|i| [0, 1, 2].map(|ch| sigma * gauss(splitmix(s ^ ((i * 3 + ch) as u64)))))
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let lut = srgb_lut();
+        let mut bg_srgb = Vec::with_capacity(w * h);
+        for v in 0..h {
+            for u in 0..w {
+                let f = gradient_factor(&options, w, h, u, v);
+                bg_srgb.push(table[v * w + u].map(|x| linear_to_srgb_lut(lut, x * f)));
+            }
+        }
+        let mut bg = vec![0u8; w * h * 3];
+        for v in 0..h {
+            for u in 0..w {
+                let i = v * w + u;
+                let c = if options.blur {
+                    blur_at(&bg_srgb, w, h, u, v)
+                } else {
+                    bg_srgb[i]
+                };
+                let n = noise.get(i).copied().unwrap_or([0.0; 3]);
+                bg[3 * i..3 * i + 3].copy_from_slice(&quantise(c, n));
             }
         }
         Renderer {
             camera,
             options,
-            table,
+            cache: std::sync::Arc::new(Cache {
+                table,
+                noise,
+                bg_srgb,
+                bg,
+            }),
         }
     }
 
@@ -255,28 +560,21 @@ impl Renderer {
     fn render_tubes(&self, tubes: &[Tube<'_>], gripper: Option<&super::Gripper>) -> Frame {
         let cam = &self.camera;
         let (w, h) = (cam.width as usize, cam.height as usize);
-        let mut frags = vec![
-            Frag {
-                z: 0.0,
-                kind: KIND_TABLE,
-                seg: 0,
-                n: [0.0, 0.0, 1.0],
-                s: 0.0,
-                phi: 0.0,
-            };
-            w * h
-        ];
+        let px_per_m = cam.fx / cam.position[2];
+        // Occlusion probes reach `rad` pixels (below); the blur one more, and one for luck.
+        let rad = (0.008 * px_per_m).max(2.0);
+        let mut zb = ZBuffer::new(w, h, rad.ceil() as i64 + 2);
         let mut colours: Vec<[f32; 3]> = Vec::with_capacity(tubes.len());
         let mut seg_base = 0u32;
         let mut bases = Vec::with_capacity(tubes.len());
         for t in tubes {
             colours.push(t.colour.map(srgb_to_linear));
             bases.push(seg_base);
-            self.raster_tube(t, seg_base, (colours.len() - 1) as u8, &mut frags);
+            self.raster_tube(t, seg_base, (colours.len() - 1) as u8, &mut zb);
             seg_base += t.centerline.len() as u32 + 8;
         }
         if let Some(g) = gripper {
-            self.raster_gripper(g, &mut frags);
+            self.raster_gripper(g, &mut zb);
         }
         // Light map: blockers' heights along the light direction, in image coordinates of
         // the table plane.
@@ -284,149 +582,133 @@ impl Renderer {
         let shadow_map = self
             .options
             .shadows
-            .then(|| self.light_map(tubes, &bases, &light));
+            .then(|| self.light_map(tubes, &bases, &light, &mut zb));
         let half = nalgebra::Vector3::new(light.x, light.y, light.z + 1.0).normalize();
-        let grad_dir = (
-            self.options.gradient_angle.cos(),
-            -self.options.gradient_angle.sin(),
-        );
-        let diag = ((w * w + h * h) as f64).sqrt() / 2.0;
-        // Tiles (16 px) near any rope or shadow: only there can shadow or occlusion be
-        // non-zero, so the rest of the table skips those lookups.
-        let tile = 16usize;
-        let (tw, th) = (w.div_ceil(tile), h.div_ceil(tile));
-        let mut busy = vec![false; tw * th];
-        for v in 0..h {
-            for u in 0..w {
-                let i = v * w + u;
-                let hit = frags[i].kind != KIND_TABLE
-                    || shadow_map.as_ref().is_some_and(|m| m[i].0 > 0.0);
-                if hit {
-                    let (tx, ty) = (u / tile, v / tile);
-                    for yy in ty.saturating_sub(1)..=(ty + 1).min(th - 1) {
-                        for xx in tx.saturating_sub(1)..=(tx + 1).min(tw - 1) {
-                            busy[yy * tw + xx] = true;
-                        }
-                    }
-                }
-            }
-        }
-        let mut lin = vec![[0f32; 3]; w * h];
-        let px_per_m = cam.fx / cam.position[2];
-        for v in 0..h {
-            for u in 0..w {
-                let i = v * w + u;
-                let f = frags[i];
-                let pix = P2::new(u as f64 + 0.5, v as f64 + 0.5);
-                let p = cam.unproject(&pix, f.z as f64);
-                // Shadow: anything of the rope above along the light ray?
-                let mut lit = 1.0f32;
-                if let Some(map) = shadow_map
-                    .as_ref()
-                    .filter(|_| busy[(v / tile) * tw + u / tile])
-                {
-                    let q = P3::new(
-                        p.x - p.z * light.x / light.z,
-                        p.y - p.z * light.y / light.z,
-                        0.0,
-                    );
-                    if let Some(qp) = cam.project(&q) {
-                        let mut blocked = 0.0;
-                        for (du, dv) in
-                            [(0.0, 0.0), (1.5, 0.0), (-1.5, 0.0), (0.0, 1.5), (0.0, -1.5)]
-                        {
-                            let (su, sv) = (qp.x + du, qp.y + dv);
-                            if su >= 0.0 && sv >= 0.0 && (su as usize) < w && (sv as usize) < h {
-                                let (bz, bseg) = map[sv as usize * w + su as usize];
-                                let own =
-                                    f.kind == KIND_ROPE && (bseg as i64 - f.seg as i64).abs() <= 3;
-                                if bz > f.z + 0.0015 && !own {
-                                    blocked += 0.2;
+        let (lx, ly, lz) = (light.x as f32, light.y as f32, light.z as f32);
+        let (hx, hy, hz) = (half.x as f32, half.y as f32, half.z as f32);
+        // Occlusion probe offsets (8 directions at a fixed radius).
+        let probes: [(isize, isize); 8] = std::array::from_fn(|k| {
+            let a = k as f64 * std::f64::consts::FRAC_PI_4;
+            (
+                (rad * a.cos()).floor() as isize,
+                (rad * a.sin()).floor() as isize,
+            )
+        });
+        let lut = srgb_lut();
+        let table_shade_den = 0.3 + 0.7 * lz;
+        // Only the busy tiles differ from the bare table: shade them over its sRGB image.
+        // Zeroed memory is mapped lazily, so only the pages of busy tiles are ever touched.
+        let mut srgb = vec![[0f32; 3]; w * h];
+        let tiles: Vec<(usize, usize)> = (0..zb.th)
+            .flat_map(|ty| (0..zb.tw).map(move |tx| (tx, ty)))
+            .filter(|&(tx, ty)| zb.busy[ty * zb.tw + tx])
+            .collect();
+        let pixels = |&(tx, ty): &(usize, usize)| {
+            (ty * TILE..((ty + 1) * TILE).min(h))
+                .flat_map(move |v| (tx * TILE..((tx + 1) * TILE).min(w)).map(move |u| (u, v)))
+        };
+        for (u, v) in tiles.iter().flat_map(pixels) {
+            let i = v * w + u;
+            {
+                let c = {
+                    let f = zb.frag(i);
+                    let mut lit = 1.0f32;
+                    if let Some(map) = shadow_map.as_ref() {
+                        let pix = P2::new(u as f64 + 0.5, v as f64 + 0.5);
+                        let p = cam.unproject(&pix, f.z as f64);
+                        // Shadow: anything of the rope above along the light ray?
+                        let q = P3::new(
+                            p.x - p.z * light.x / light.z,
+                            p.y - p.z * light.y / light.z,
+                            0.0,
+                        );
+                        if let Some(qp) = cam.project(&q) {
+                            let mut blocked = 0.0;
+                            for (du, dv) in
+                                [(0.0, 0.0), (1.5, 0.0), (-1.5, 0.0), (0.0, 1.5), (0.0, -1.5)]
+                            {
+                                let (su, sv) = (qp.x + du, qp.y + dv);
+                                if su >= 0.0 && sv >= 0.0 && (su as usize) < w && (sv as usize) < h
+                                {
+                                    let (bz, bseg) = map[sv as usize * w + su as usize];
+                                    let own = f.kind == KIND_ROPE
+                                        && (bseg as i64 - f.seg as i64).abs() <= 3;
+                                    if bz > f.z + 0.0015 && !own {
+                                        blocked += 0.2;
+                                    }
                                 }
                             }
+                            lit = 1.0 - 0.6 * blocked;
                         }
-                        lit = 1.0 - 0.6 * blocked;
-                    }
-                    // Occlusion: higher surfaces nearby darken (the band beside an over-strand).
-                    let rad = (0.008 * px_per_m).max(2.0);
-                    let mut occ = 0.0f32;
-                    for k in 0..8 {
-                        let a = k as f64 * std::f64::consts::FRAC_PI_4;
-                        let su = (u as f64 + rad * a.cos()) as isize;
-                        let sv = (v as f64 + rad * a.sin()) as isize;
-                        if su >= 0 && sv >= 0 && (su as usize) < w && (sv as usize) < h {
-                            let dz = frags[sv as usize * w + su as usize].z - f.z;
-                            occ += (dz / 0.01).clamp(0.0, 1.0);
+                        // Occlusion: higher surfaces nearby darken (the band beside an
+                        // over-strand).
+                        let mut occ = 0.0f32;
+                        for &(ou, ov) in &probes {
+                            let su = u as isize + ou;
+                            let sv = v as isize + ov;
+                            if su >= 0 && sv >= 0 && (su as usize) < w && (sv as usize) < h {
+                                let dz = zb.z[sv as usize * w + su as usize] - f.z;
+                                occ += (dz / 0.01).clamp(0.0, 1.0);
+                            }
                         }
+                        lit *= 1.0 - 0.45 * (occ / 8.0).min(1.0);
                     }
-                    lit *= 1.0 - 0.45 * (occ / 8.0).min(1.0);
-                }
-                let mut c = match f.kind {
-                    KIND_ROPE => {
-                        let base = colours[(f.seg >> 24) as usize];
-                        let n = nalgebra::Vector3::new(f.n[0] as f64, f.n[1] as f64, f.n[2] as f64);
-                        let diff = n.dot(&light).max(0.0) as f32;
-                        let spec = (n.dot(&half).max(0.0) as f32).powi(24) * 0.18;
-                        let pitch = 0.009f32;
-                        let a = std::f32::consts::TAU * f.s / pitch;
-                        let braid = 0.88
-                            + 0.06 * (a + 3.0 * f.phi).sin()
-                            + 0.06 * (a - 3.0 * f.phi + 1.3).sin();
-                        let shade = 0.28 + 0.72 * diff * lit;
-                        base.map(|b| b * braid * shade + spec * lit)
-                    }
-                    KIND_GRIPPER => {
-                        let shade = 0.35 + 0.65 * (f.n[2] * light.z as f32).max(0.0) * lit;
-                        [0.05 * shade, 0.05 * shade, 0.06 * shade]
-                    }
-                    _ => {
-                        let t = self.table[i];
-                        let shade = 0.3 + 0.7 * light.z as f32 * lit;
-                        t.map(|c| c * shade / (0.3 + 0.7 * light.z as f32))
+                    match f.kind {
+                        KIND_ROPE => {
+                            let base = colours[(f.seg >> 24) as usize];
+                            let [nx, ny, nz] = f.n;
+                            let diff = (nx * lx + ny * ly + nz * lz).max(0.0);
+                            let spec = (nx * hx + ny * hy + nz * hz).max(0.0).powi(24) * 0.18;
+                            let pitch = 0.009f32;
+                            let a = std::f32::consts::TAU * f.s / pitch;
+                            let braid = 0.88
+                                + 0.06 * (a + 3.0 * f.phi).sin()
+                                + 0.06 * (a - 3.0 * f.phi + 1.3).sin();
+                            let shade = 0.28 + 0.72 * diff * lit;
+                            base.map(|b| b * braid * shade + spec * lit)
+                        }
+                        KIND_GRIPPER => {
+                            let shade = 0.35 + 0.65 * (f.n[2] * lz).max(0.0) * lit;
+                            [0.05 * shade, 0.05 * shade, 0.06 * shade]
+                        }
+                        _ => {
+                            let t = self.cache.table[i];
+                            let shade = 0.3 + 0.7 * lz * lit;
+                            t.map(|c| c * shade / table_shade_den)
+                        }
                     }
                 };
-                if self.options.lighting_gradient > 0.0 {
-                    let g = self.options.lighting_gradient as f32;
-                    let du = (u as f64 - w as f64 / 2.0) / diag;
-                    let dv = (v as f64 - h as f64 / 2.0) / diag;
-                    let along = (du * grad_dir.0 + dv * grad_dir.1) as f32;
-                    let r2 = (du * du + dv * dv) as f32;
-                    let f = (1.0 + g * along) * (1.0 - 0.5 * g * r2);
-                    c = c.map(|x| x * f.max(0.05));
-                }
-                lin[i] = c;
+                let f = gradient_factor(&self.options, w, h, u, v);
+                srgb[i] = [
+                    linear_to_srgb_lut(lut, c[0] * f),
+                    linear_to_srgb_lut(lut, c[1] * f),
+                    linear_to_srgb_lut(lut, c[2] * f),
+                ];
             }
         }
-        let mut srgb: Vec<[f32; 3]> = lin.iter().map(|c| c.map(linear_to_srgb)).collect();
-        if self.options.blur {
-            srgb = blur3(&srgb, w, h);
+        // Blur, noise and quantisation, again only in the busy tiles (their outer ring is bare
+        // table, so the pixels beyond them keep the background's values).
+        let mut raw = self.cache.bg.clone();
+        for (u, v) in tiles.iter().flat_map(pixels) {
+            let i = v * w + u;
+            let c = if self.options.blur {
+                blur_busy(&srgb, &self.cache.bg_srgb, &zb, w, h, u, v)
+            } else {
+                srgb[i]
+            };
+            let n = self.cache.noise.get(i).copied().unwrap_or([0.0; 3]);
+            raw[3 * i..3 * i + 3].copy_from_slice(&quantise(c, n));
         }
-        let sigma = self.options.noise_sigma as f32;
-        let mut rgb = RgbImage::new(cam.width, cam.height);
-        for (i, px) in rgb.pixels_mut().enumerate() {
-            let c = srgb[i];
-            let mut out = [0u8; 3];
-            for ch in 0..3 {
-                let n = if sigma > 0.0 {
-                    sigma
-                        * gauss(splitmix(
-                            self.options.seed.wrapping_mul(31) ^ ((i * 3 + ch) as u64),
-                        ))
-                } else {
-                    0.0
-                };
-                out[ch] = (c[ch] + n).round().clamp(0.0, 255.0) as u8;
-            }
-            *px = Rgb(out);
-        }
+        let rgb = RgbImage::from_raw(cam.width, cam.height, raw)
+            .unwrap_or_else(|| RgbImage::new(cam.width, cam.height));
         let top = cam.position[2] as f32;
-        let depth = frags.iter().map(|f| top - f.z).collect();
+        let depth = zb.z.iter().map(|z| top - z).collect();
         Frame { rgb, depth }
     }
 
     /// Rasterises one tube's capsules into the z-buffer. The segment id packs the tube index
     /// in its top 8 bits.
-    fn raster_tube(&self, t: &Tube<'_>, seg_base: u32, tube: u8, frags: &mut [Frag]) {
+    fn raster_tube(&self, t: &Tube<'_>, seg_base: u32, tube: u8, zb: &mut ZBuffer) {
         let cam = &self.camera;
         let (w, h) = (cam.width as i64, cam.height as i64);
         let r = t.diameter / 2.0;
@@ -452,6 +734,7 @@ impl Renderer {
             if u0 > u1 || v0 > v1 {
                 continue;
             }
+            zb.mark(u0, u1, v0, v1);
             let ab = nalgebra::Vector2::new(b.x - a.x, b.y - a.y);
             let ab2 = ab.norm_squared();
             let dir = if ab2 > 1e-18 {
@@ -489,25 +772,28 @@ impl Renderer {
                         continue;
                     };
                     let idx = (v * w + u) as usize;
-                    if (ztop as f32) <= frags[idx].z {
+                    if (ztop as f32) <= zb.z[idx] {
                         continue;
                     }
                     let signed = dir.x * lat.y - dir.y * lat.x;
-                    frags[idx] = Frag {
-                        z: ztop as f32,
-                        kind: KIND_ROPE,
-                        seg: seg_id,
-                        n: [(lat.x / r) as f32, (lat.y / r) as f32, (hz / r) as f32],
-                        s: (arc0 + tpar * seg_len) as f32,
-                        phi: (signed / r).clamp(-1.0, 1.0).asin() as f32,
-                    };
+                    zb.put(
+                        idx,
+                        Frag {
+                            z: ztop as f32,
+                            kind: KIND_ROPE,
+                            seg: seg_id,
+                            n: [(lat.x / r) as f32, (lat.y / r) as f32, (hz / r) as f32],
+                            s: (arc0 + tpar * seg_len) as f32,
+                            phi: (signed / r).clamp(-1.0, 1.0).asin() as f32,
+                        },
+                    );
                 }
             }
         }
     }
 
     /// The fingers as two dark blocks with flat tops, when the gripper is below the camera.
-    fn raster_gripper(&self, g: &super::Gripper, frags: &mut [Frag]) {
+    fn raster_gripper(&self, g: &super::Gripper, zb: &mut ZBuffer) {
         let cam = &self.camera;
         let top = g.pose.position.z + g.finger_length;
         if top >= cam.position[2] - 0.05 {
@@ -528,21 +814,27 @@ impl Renderer {
         if c.x + reach < 0.0 || c.y + reach < 0.0 {
             return;
         }
+        if u0 <= u1 && v0 <= v1 {
+            zb.mark(u0 as i64, u1 as i64, v0 as i64, v1 as i64);
+        }
         for v in v0..=v1 {
             for u in u0..=u1 {
                 let p = cam.unproject(&P2::new(u as f64 + 0.5, v as f64 + 0.5), top);
                 let l = g.pose.to_local(&p.coords);
                 if l.x.abs() <= half_w && l.y.abs() >= gap && l.y.abs() <= gap + thick {
                     let idx = v * w + u;
-                    if top as f32 > frags[idx].z {
-                        frags[idx] = Frag {
-                            z: top as f32,
-                            kind: KIND_GRIPPER,
-                            seg: u32::MAX,
-                            n: [0.0, 0.0, 1.0],
-                            s: 0.0,
-                            phi: 0.0,
-                        };
+                    if top as f32 > zb.z[idx] {
+                        zb.put(
+                            idx,
+                            Frag {
+                                z: top as f32,
+                                kind: KIND_GRIPPER,
+                                seg: u32::MAX,
+                                n: [0.0, 0.0, 1.0],
+                                s: 0.0,
+                                phi: 0.0,
+                            },
+                        );
                     }
                 }
             }
@@ -550,16 +842,19 @@ impl Renderer {
     }
 
     /// For every table-plane pixel, the highest rope surface that projects onto it along the
-    /// light direction, and which segment it is.
+    /// light direction, and which segment it is. Marks the tiles it touches busy.
     fn light_map(
         &self,
         tubes: &[Tube<'_>],
         bases: &[u32],
         light: &nalgebra::Vector3<f64>,
+        zb: &mut ZBuffer,
     ) -> Vec<(f32, u32)> {
         let cam = &self.camera;
         let (w, h) = (cam.width as i64, cam.height as i64);
-        let mut map = vec![(f32::NEG_INFINITY, u32::MAX); (w * h) as usize];
+        // (0, 0) is "no blocker": every blocker is above the table (z > 0), and zeroed memory
+        // is mapped lazily, so only the shadow's pages are touched.
+        let mut map = vec![(0f32, 0u32); (w * h) as usize];
         let shift = |p: &P3| {
             P3::new(
                 p.x - p.z * light.x / light.z,
@@ -581,6 +876,10 @@ impl Renderer {
                 let u1 = (pa.x.max(pb.x) + rpx + 1.0).ceil().min(w as f64 - 1.0) as i64;
                 let v0 = (pa.y.min(pb.y) - rpx - 1.0).floor().max(0.0) as i64;
                 let v1 = (pa.y.max(pb.y) + rpx + 1.0).ceil().min(h as f64 - 1.0) as i64;
+                if u0 > u1 || v0 > v1 {
+                    continue;
+                }
+                zb.mark(u0, u1, v0, v1);
                 let ab = pb - pa;
                 let ab2 = ab.norm_squared();
                 let seg = ((ti as u32) << 24) | (bases[ti] + k as u32);
@@ -609,7 +908,45 @@ impl Renderer {
     }
 }
 
+/// The table's texture: its value-noise lattices, hashed once.
+struct TableTexture {
+    warp: Lattice,
+    grain: Lattice,
+    blotch: Lattice,
+    fine: Lattice,
+    speck: Lattice,
+}
+
+impl TableTexture {
+    fn new(x: (f64, f64), y: (f64, f64), seed: u64) -> TableTexture {
+        let l = |fx: f64, fy: f64, s: u64| {
+            Lattice::new((x.0 * fx, x.1 * fx), (y.0 * fy, y.1 * fy), seed ^ s)
+        };
+        TableTexture {
+            warp: l(8.0, 8.0, 11),
+            grain: l(3.0, 40.0, 5),
+            blotch: l(12.0, 12.0, 3),
+            fine: l(40.0, 40.0, 7),
+            speck: l(600.0, 600.0, 13),
+        }
+    }
+
+    /// The same factor as [`table_texture`].
+    fn at(&self, x: f64, y: f64) -> f32 {
+        let warp = self.warp.noise(x * 8.0, y * 8.0) as f64;
+        let grain = ((y * 260.0 + warp * 6.0 + self.grain.noise(x * 3.0, y * 40.0) as f64 * 3.0)
+            .sin()
+            * 0.5
+            + 0.5) as f32;
+        let blotch =
+            self.blotch.noise(x * 12.0, y * 12.0) * 0.6 + self.fine.noise(x * 40.0, y * 40.0) * 0.4;
+        let speck = self.speck.noise(x * 600.0, y * 600.0);
+        0.78 + 0.12 * grain + 0.16 * blotch + 0.06 * speck
+    }
+}
+
 /// The table's texture factor at a table point: grain along x, slow blotches, fine speckle.
+#[cfg(test)]
 fn table_texture(x: f64, y: f64, seed: u64) -> f32 {
     let warp = value_noise(x * 8.0, y * 8.0, seed ^ 11) as f64;
     let grain = ((y * 260.0 + warp * 6.0 + value_noise(x * 3.0, y * 40.0, seed ^ 5) as f64 * 3.0)
@@ -620,29 +957,6 @@ fn table_texture(x: f64, y: f64, seed: u64) -> f32 {
         + value_noise(x * 40.0, y * 40.0, seed ^ 7) * 0.4;
     let speck = value_noise(x * 600.0, y * 600.0, seed ^ 13);
     0.78 + 0.12 * grain + 0.16 * blotch + 0.06 * speck
-}
-
-/// A separable 3×3 binomial blur.
-fn blur3(img: &[[f32; 3]], w: usize, h: usize) -> Vec<[f32; 3]> {
-    let mut tmp = vec![[0f32; 3]; w * h];
-    for v in 0..h {
-        for u in 0..w {
-            let l = img[v * w + u.saturating_sub(1)];
-            let c = img[v * w + u];
-            let r = img[v * w + (u + 1).min(w - 1)];
-            tmp[v * w + u] = [0, 1, 2].map(|k| 0.25 * l[k] + 0.5 * c[k] + 0.25 * r[k]);
-        }
-    }
-    let mut out = vec![[0f32; 3]; w * h];
-    for v in 0..h {
-        for u in 0..w {
-            let t = tmp[v.saturating_sub(1) * w + u];
-            let c = tmp[v * w + u];
-            let b = tmp[(v + 1).min(h - 1) * w + u];
-            out[v * w + u] = [0, 1, 2].map(|k| 0.25 * t[k] + 0.5 * c[k] + 0.25 * b[k]);
-        }
-    }
-    out
 }
 
 /// The ground truth of a rendered world (docs/formats.md, "Render truth"): the centreline in
@@ -688,4 +1002,36 @@ pub fn truth_json(
         "gauss_code": graph.gauss_code(),
         "crossings": graph.crossings.len(),
     }))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cached_lattice_noise_is_value_noise() {
+        let tex = TableTexture::new((-0.45, 0.45), (-0.34, 0.34), 7);
+        for k in 0..500 {
+            let x = -0.45 + 0.9 * (k as f64 * 0.618_034).fract();
+            let y = -0.34 + 0.68 * (k as f64 * 0.414_214).fract();
+            assert_eq!(tex.at(x, y), table_texture(x, y, 7), "at ({x}, {y})");
+            assert_eq!(
+                tex.speck.noise(x * 600.0, y * 600.0),
+                value_noise(x * 600.0, y * 600.0, 7 ^ 13)
+            );
+        }
+    }
+
+    #[test]
+    fn srgb_table_matches_the_formula() {
+        let lut = srgb_lut();
+        for k in 0..=5000 {
+            let c = k as f32 / 2500.0;
+            let exact = c.powf(1.0 / 2.2) * 255.0;
+            let got = linear_to_srgb_lut(lut, c);
+            assert!((got - exact).abs() < 0.05, "{c}: {got} vs {exact}");
+        }
+        assert_eq!(linear_to_srgb_lut(lut, -1.0), 0.0);
+        assert!((linear_to_srgb_lut(lut, 9.0) - 9f32.powf(1.0 / 2.2) * 255.0).abs() < 1e-3);
+    }
 }

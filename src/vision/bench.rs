@@ -37,6 +37,9 @@ pub struct VisionBenchReport {
     pub gauss_exact_rate: f64,
     pub crossing_count_accuracy: f64,
     pub over_under_accuracy: f64,
+    /// Over/under right among the true crossings that were found (a traced crossing within
+    /// three widths): the decision itself, apart from tracking failures.
+    pub over_under_accuracy_found: f64,
     pub contour_rms_px: f64,
     pub ms_median: f64,
     pub ms_p95: f64,
@@ -44,6 +47,18 @@ pub struct VisionBenchReport {
     pub errors: usize,
     /// Mean number of crossings per image.
     pub mean_crossings: f64,
+    /// Which over/under source the keys above describe: `"depth"` or `"intensity"`.
+    pub over_under_source: &'static str,
+    /// Over/under accuracy and Gauss-code exact rate with over/under from the rendered depth.
+    pub over_under_accuracy_depth: f64,
+    pub gauss_exact_rate_depth: f64,
+    /// The same from the intensity image alone (no depth given to `trace`).
+    pub over_under_accuracy_intensity: f64,
+    pub over_under_accuracy_found_depth: f64,
+    pub over_under_accuracy_found_intensity: f64,
+    pub gauss_exact_rate_intensity: f64,
+    /// Median time to make one sample (random rope, checks, render), ms.
+    pub render_ms_median: f64,
 }
 
 /// A random smooth rope path in the table plane entering from outside the camera's view.
@@ -266,6 +281,20 @@ pub fn make_sample(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<
     })
 }
 
+impl Sample {
+    /// The depth as 16-bit millimetres, as `knotwork render` saves it.
+    pub fn depth_mm(&self) -> image::ImageBuffer<image::Luma<u16>, Vec<u16>> {
+        let data = self
+            .depth
+            .data
+            .iter()
+            .map(|d| (d * 1000.0).round().clamp(0.0, 65535.0) as u16)
+            .collect();
+        image::ImageBuffer::from_raw(self.depth.width as u32, self.depth.height as u32, data)
+            .unwrap_or_else(|| image::ImageBuffer::new(1, 1))
+    }
+}
+
 /// Distance from a point to a polyline.
 fn dist_to_polyline(p: P2, line: &[P2]) -> f64 {
     let mut best = f64::INFINITY;
@@ -286,9 +315,13 @@ fn dist_to_polyline(p: P2, line: &[P2]) -> f64 {
 /// Per-image outcome.
 #[derive(Clone, Debug)]
 pub struct Outcome {
+    /// The traced signed Gauss code (empty when nothing was traced).
+    pub code: String,
     pub gauss_exact: bool,
     pub count_ok: bool,
     pub over_under: (usize, usize),
+    /// True crossings with a traced crossing within 3 widths (the over/under decisions made).
+    pub matched: usize,
     pub sq_err: f64,
     pub points: usize,
     pub ms: f64,
@@ -305,13 +338,19 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
             partial.map(|b| *b),
             Some(format!("lost at ({u:.0}, {v:.0})")),
         ),
+        Err(super::VisionError::Retraced { partial, u, v }) => (
+            partial.map(|b| *b),
+            Some(format!("retraced at ({u:.0}, {v:.0})")),
+        ),
         Err(e) => (None, Some(e.to_string())),
     };
     let Some(t) = traced else {
         return Outcome {
+            code: String::new(),
             gauss_exact: false,
             count_ok: false,
             over_under: (0, sample.truth.crossings.len()),
+            matched: 0,
             sq_err: 0.0,
             points: 0,
             ms: 0.0,
@@ -321,7 +360,7 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
     let gauss_exact = error.is_none() && t.graph.gauss_code() == sample.truth.gauss_code();
     let count_ok = t.graph.crossings.len() == sample.truth.crossings.len();
     // Over/under: each true crossing matched to the nearest traced one within 3 rope widths.
-    let mut ok = 0;
+    let (mut ok, mut matched) = (0, 0);
     for c in &sample.truth.crossings {
         let pc = cal.to_pixel(c.at);
         let near = t
@@ -332,9 +371,12 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
             .min_by(|a, b| a.0.total_cmp(&b.0));
         if let Some((dist, k)) = near
             && dist < 3.0 * t.width_px.max(3.0)
-            && (k.over_arc_length < k.under_arc_length) == (c.over_arc_length < c.under_arc_length)
         {
-            ok += 1;
+            matched += 1;
+            if (k.over_arc_length < k.under_arc_length) == (c.over_arc_length < c.under_arc_length)
+            {
+                ok += 1;
+            }
         }
     }
     let mut sq = 0.0;
@@ -343,9 +385,11 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
         sq += d * d;
     }
     Outcome {
+        code: t.graph.gauss_code(),
         gauss_exact,
         count_ok,
         over_under: (ok, sample.truth.crossings.len()),
+        matched,
         sq_err: sq,
         points: t.pixel_path.len(),
         ms: t.ms,
@@ -397,6 +441,10 @@ pub fn summarise(outs: &[Outcome], seed: u64, crossings: usize) -> VisionBenchRe
         } else {
             ou_ok as f64 / ou_n as f64
         },
+        over_under_accuracy_found: {
+            let m: usize = outs.iter().map(|o| o.matched).sum();
+            if m == 0 { 1.0 } else { ou_ok as f64 / m as f64 }
+        },
         contour_rms_px: if pts == 0 {
             0.0
         } else {
@@ -406,5 +454,13 @@ pub fn summarise(outs: &[Outcome], seed: u64, crossings: usize) -> VisionBenchRe
         ms_p95: pct(0.95),
         errors: outs.iter().filter(|o| o.error.is_some()).count(),
         mean_crossings: crossings as f64 / n,
+        over_under_source: "",
+        over_under_accuracy_depth: f64::NAN,
+        gauss_exact_rate_depth: f64::NAN,
+        over_under_accuracy_intensity: f64::NAN,
+        over_under_accuracy_found_depth: f64::NAN,
+        over_under_accuracy_found_intensity: f64::NAN,
+        gauss_exact_rate_intensity: f64::NAN,
+        render_ms_median: f64::NAN,
     }
 }

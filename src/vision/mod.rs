@@ -74,8 +74,42 @@ pub enum VisionError {
         v: f64,
         partial: Option<Box<Traced>>,
     },
+    #[error(
+        "tracking came back at pixel ({u:.1}, {v:.1}) onto rope it had already traced, in the \
+         same direction (a wrong turn at a crossing before there); the partial graph up to \
+         there is attached"
+    )]
+    Retraced {
+        u: f64,
+        v: f64,
+        partial: Option<Box<Traced>>,
+    },
+    #[error(
+        "the traced midline crosses itself more than {limit} times (the {limit}th crossing \
+         near pixel ({u:.0}, {v:.0})): no rope on the table does that, so the trace is refused \
+         (a tangle, a second rope, or rope pressed into a blob)"
+    )]
+    TooManyCrossings { limit: usize, u: f64, v: f64 },
     #[error("the traced midline gave no knot graph: {0}")]
     Graph(#[from] GraphError),
+}
+
+/// The most crossings a trace may have before it is refused as implausible. The paper's knots
+/// have at most 8; the rendered benchmark has up to 10.
+pub const MAX_CROSSINGS: usize = 24;
+
+/// Options of [`trace_with`].
+#[derive(Clone, Debug, Default)]
+pub struct TraceOptions {
+    /// Where the standing end leaves the image (pixel), when the caller knows it (the cell
+    /// knows where the rope is held off the table). The rope may touch the image border
+    /// elsewhere too, and its free end may run out of view: the border run nearest this point
+    /// is traced first, and a run farther than `standing_radius_px` is used only when the
+    /// near ones give no track.
+    pub standing_hint: Option<P2>,
+    /// How far from the hint a border run may be to count as the standing end (px);
+    /// 0 means 60 px.
+    pub standing_radius_px: f64,
 }
 
 /// Reads an image file as RGB.
@@ -108,6 +142,16 @@ pub fn trace(
     depth: Option<&DepthMap>,
     calib: &Calibration,
 ) -> Result<Traced, VisionError> {
+    trace_with(image, depth, calib, &TraceOptions::default())
+}
+
+/// [`trace`] with options (a standing-end hint).
+pub fn trace_with(
+    image: &RgbImage,
+    depth: Option<&DepthMap>,
+    calib: &Calibration,
+    options: &TraceOptions,
+) -> Result<Traced, VisionError> {
     let t0 = Instant::now();
     let ch = Channel::new(image);
     if let Some(d) = depth
@@ -126,7 +170,20 @@ pub fn trace(
             background: ch.background,
         });
     }
-    let runs = border::border_runs(&ch, 2);
+    let mut runs = border::border_runs(&ch, 2);
+    let mut hinted = 0;
+    if let Some(h) = options.standing_hint {
+        let radius = if options.standing_radius_px > 0.0 {
+            options.standing_radius_px
+        } else {
+            60.0
+        };
+        runs.sort_by(|a, b| (a.centre - h).norm().total_cmp(&(b.centre - h).norm()));
+        hinted = runs
+            .iter()
+            .filter(|r| (r.centre - h).norm() <= radius)
+            .count();
+    }
     if runs.is_empty() {
         let b = &blobs[0];
         return Err(VisionError::NoBorderStart {
@@ -135,24 +192,32 @@ pub fn trace(
         });
     }
     let mut warnings = Vec::new();
-    // Try the border runs, longest first; keep the first that reaches a free end, else the
-    // longest track.
+    // Without a hint, try the border runs (longest first) and keep the track that reaches a
+    // free end and is longest: where the rope only touches the border, the track from there
+    // covers only part of the rope. With a hint, the runs near it are tried first and the
+    // first good track from them wins.
     let mut best: Option<tracker::Track> = None;
-    for run in runs.iter().take(4) {
+    let rank = |t: &tracker::Track| match t.stop {
+        Stop::FreeEnd => 2,
+        Stop::Border(_) => 1,
+        _ => 0,
+    };
+    for (k, run) in runs.iter().take(4.max(hinted)).enumerate() {
+        if hinted > 0 && k >= hinted && best.is_some() {
+            break;
+        }
         let mut tr = Tracker::new(&ch);
         let Some(t) = tr.track(run) else { continue };
         let better = match &best {
             None => true,
             Some(b) => {
-                let (fe, bfe) = (t.stop == Stop::FreeEnd, b.stop == Stop::FreeEnd);
-                fe && !bfe || fe == bfe && length(&t.path) > length(&b.path)
+                rank(&t) > rank(b) || rank(&t) == rank(b) && length(&t.path) > length(&b.path)
             }
         };
-        let done = t.stop == Stop::FreeEnd;
         if better {
             best = Some(t);
         }
-        if done {
+        if hinted > 0 && best.as_ref().is_some_and(|b| rank(b) == 2) {
             break;
         }
     }
@@ -191,15 +256,122 @@ pub fn trace(
     }
     // The tracker works with pixel centres at integer coordinates; the camera's pixel u
     // covers [u, u + 1), so its centre is at u + 0.5.
-    let path: Vec<P2> = track.path.iter().map(|p| p + V2::new(0.5, 0.5)).collect();
-    let traced = build(&ch, depth, calib, path, track.width, warnings, t0)?;
+    let mut path: Vec<P2> = track.path.iter().map(|p| p + V2::new(0.5, 0.5)).collect();
+    untangle(&mut path, track.width);
+    let traced = build(image, &ch, depth, calib, path, track.width, warnings, t0)?;
     match track.stop {
         Stop::Lost(p) => Err(VisionError::TrackingLost {
-            u: p.x,
-            v: p.y,
+            u: p.x + 0.5,
+            v: p.y + 0.5,
+            partial: Some(Box::new(traced)),
+        }),
+        Stop::Retraced(p) => Err(VisionError::Retraced {
+            u: p.x + 0.5,
+            v: p.y + 0.5,
             partial: Some(Box::new(traced)),
         }),
         _ => Ok(traced),
+    }
+}
+
+/// Self-intersections of a polyline: (segment i, segment j > i + 1, point).
+fn self_intersections(path: &[P2]) -> Vec<(usize, usize, P2)> {
+    let n = path.len();
+    let mut out = Vec::new();
+    if n < 4 {
+        return out;
+    }
+    let cell = 6.0;
+    let key = |p: &P2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
+    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
+    for i in 0..n - 1 {
+        let (a, b) = (key(&path[i]), key(&path[i + 1]));
+        for x in a.0.min(b.0)..=a.0.max(b.0) {
+            for y in a.1.min(b.1)..=a.1.max(b.1) {
+                grid.entry((x, y)).or_default().push(i);
+            }
+        }
+    }
+    let mut seen = std::collections::HashSet::new();
+    for segs in grid.values() {
+        for (k, &i) in segs.iter().enumerate() {
+            for &j in &segs[k + 1..] {
+                let (i, j) = (i.min(j), i.max(j));
+                if j < i + 2 || !seen.insert((i, j)) {
+                    continue;
+                }
+                if let Some((t, _)) = crate::geometry::segment_intersection(
+                    &path[i],
+                    &path[i + 1],
+                    &path[j],
+                    &path[j + 1],
+                ) {
+                    out.push((i, j, path[i] + (path[i + 1] - path[i]) * t));
+                }
+            }
+        }
+    }
+    out.sort_by_key(|c| (c.0, c.1));
+    out
+}
+
+/// Removes weaving at crossings: where the midline passes the same strand more than once
+/// within a width and a half (two, three, … intersections of the same two stretches of
+/// rope), the later stretch is replaced by its chord over the cluster, so an odd cluster
+/// leaves the one crossing there is and an even one none. A rope never crosses itself twice
+/// that close (the strands would have to fold back within a diameter), so such clusters are
+/// artefacts of the midline being interpolated through the shared patch.
+fn untangle(path: &mut Vec<P2>, width: f64) {
+    for _ in 0..8 {
+        let xs = self_intersections(path);
+        if xs.len() < 2 {
+            return;
+        }
+        let mut cum = Vec::with_capacity(path.len());
+        let mut acc = 0.0;
+        for (k, p) in path.iter().enumerate() {
+            if k > 0 {
+                acc += (p - path[k - 1]).norm();
+            }
+            cum.push(acc);
+        }
+        let near = |a: &(usize, usize, P2), b: &(usize, usize, P2)| {
+            (a.2 - b.2).norm() < 1.5 * width
+                && (cum[a.0] - cum[b.0]).abs() < 3.0 * width
+                && (cum[a.1] - cum[b.1]).abs() < 3.0 * width
+        };
+        let Some((x, y)) = xs
+            .iter()
+            .enumerate()
+            .find_map(|(k, a)| xs[k + 1..].iter().find(|b| near(a, b)).map(|b| (*a, *b)))
+        else {
+            return;
+        };
+        // The whole cluster around the pair.
+        let cluster: Vec<_> = xs
+            .iter()
+            .filter(|c| near(c, &x) || near(c, &y))
+            .copied()
+            .collect();
+        let j0 = cluster.iter().map(|c| c.1).min().unwrap_or(x.1);
+        let j1 = cluster.iter().map(|c| c.1).max().unwrap_or(y.1) + 1;
+        // Widen by half a width of arc each side, staying clear of the other stretch.
+        let lo_s = cum[j0] - 0.5 * width;
+        let hi_s = cum[j1.min(path.len() - 1)] + 0.5 * width;
+        let a = cum.partition_point(|&c| c < lo_s).min(j0);
+        let b = cum
+            .partition_point(|&c| c <= hi_s)
+            .clamp(j1, path.len() - 1);
+        let i_max = cluster.iter().map(|c| c.0).max().unwrap_or(x.0);
+        if a <= i_max + 1 || b <= a + 1 {
+            return;
+        }
+        let (pa, pb) = (path[a], path[b]);
+        let steps = (pb - pa).norm().ceil().max(1.0) as usize;
+        let chord: Vec<P2> = (1..steps)
+            .map(|k| pa + (pb - pa) * (k as f64 / steps as f64))
+            .collect();
+        path.splice(a + 1..b, chord);
     }
 }
 
@@ -238,7 +410,9 @@ impl<'a> PixelPath<'a> {
     }
 }
 
+#[allow(clippy::too_many_arguments)]
 fn build(
+    image: &RgbImage,
     ch: &Channel,
     depth: Option<&DepthMap>,
     calib: &Calibration,
@@ -270,8 +444,15 @@ fn build(
             V2::new(1.0, 0.0)
         }
     };
+    let count = std::cell::Cell::new(0usize);
+    let too_many = std::cell::Cell::new(None::<P2>);
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
         let (s1, s2) = (r.first_arc_length * scale, r.second_arc_length * scale);
+        count.set(count.get() + 1);
+        if count.get() > MAX_CROSSINGS {
+            too_many.set(Some(pp.at(s1)));
+            return Err(GraphError::Other("too many crossings".into()));
+        }
         // Back to pixel-centre coordinates for sampling the images.
         let half = V2::new(0.5, 0.5);
         let f1 = |t: f64| pp.at(s1 + t) - half;
@@ -283,10 +464,22 @@ fn build(
             return Ok(first);
         }
         Ok(over_under::first_over_by_intensity(
-            ch, width, &f1, &f2, dirs,
+            image, width, &f1, &f2, dirs,
         ))
     };
-    let mut graph = KnotGraph::from_centerline_with(&table, &rule)?;
+    let mut graph = match KnotGraph::from_centerline_with(&table, &rule) {
+        Ok(g) => g,
+        Err(e) => {
+            if let Some(p) = too_many.get() {
+                return Err(VisionError::TooManyCrossings {
+                    limit: MAX_CROSSINGS,
+                    u: p.x,
+                    v: p.y,
+                });
+            }
+            return Err(e.into());
+        }
+    };
     graph.attach_pixels(|p| Some(calib.to_pixel(top(p))));
     Ok(Traced {
         graph,

@@ -31,6 +31,9 @@ pub enum Stop {
     Border(P2),
     /// The continuation could not be told apart here.
     Lost(P2),
+    /// The tracker came back onto rope it had already traced, in the same direction (a wrong
+    /// turn at a crossing before here); the path stops where the retraced stretch began.
+    Retraced(P2),
 }
 
 /// The tracked midline in pixels, from the border to where tracking stopped.
@@ -70,6 +73,30 @@ pub struct Tracker<'a> {
     w: f64,
     widths: Vec<f32>,
     max_points: usize,
+    /// Where the midline has been: the latest path index in each `VISIT_CELL` px cell
+    /// (`u32::MAX` when none), to see the tracker running along rope it has already traced.
+    visits: Vec<u32>,
+    visits_w: usize,
+    /// Arc length along the path at each registered point.
+    cum: Vec<f64>,
+    /// Arc length (px) of the current run of retraced midpoints, and where it began.
+    retrace_run: f64,
+    retrace_from: usize,
+}
+
+/// Cell size (px) of the visit grid.
+const VISIT_CELL: f64 = 3.0;
+
+/// How many times a track may go back to an earlier blob and take its next continuation.
+const MAX_BACKTRACKS: usize = 24;
+
+/// A choice made at a blob: where the path stood, and the continuations not taken.
+struct Decision {
+    path_len: usize,
+    blobs_len: usize,
+    m0: P2,
+    d0: V2,
+    rest: Vec<Section>,
 }
 
 /// A cross-section: the two edge points, left of the direction first.
@@ -92,12 +119,101 @@ impl Section {
 impl<'a> Tracker<'a> {
     pub fn new(ch: &'a Channel) -> Self {
         let max_points = 8 * (ch.width + ch.height) * 4;
+        let visits_w = (ch.width as f64 / VISIT_CELL) as usize + 1;
+        let visits_h = (ch.height as f64 / VISIT_CELL) as usize + 1;
         Tracker {
             ch,
             w: 0.0,
             widths: Vec::new(),
             max_points,
+            visits: vec![u32::MAX; visits_w * visits_h],
+            visits_w,
+            cum: Vec::new(),
+            retrace_run: 0.0,
+            retrace_from: 0,
         }
+    }
+
+    fn visit_cell(&self, p: P2) -> Option<(i64, i64)> {
+        let (cx, cy) = (
+            (p.x / VISIT_CELL).floor() as i64,
+            (p.y / VISIT_CELL).floor() as i64,
+        );
+        let h = (self.visits.len() / self.visits_w) as i64;
+        (cx >= 0 && cy >= 0 && cx < self.visits_w as i64 && cy < h).then_some((cx, cy))
+    }
+
+    /// Registers the path points not yet in the visit grid, and tells whether the midline has
+    /// been running along rope it traced before, in the same direction, for more than three
+    /// rope widths: a rope cannot pass the same place twice in the same direction, so the
+    /// tracker has gone round a loop again after a wrong turn. Returns the path index where
+    /// the retraced stretch began.
+    fn retracing(&mut self, path: &[P2]) -> Option<usize> {
+        let w = self.w.max(2.0);
+        for i in self.cum.len()..path.len() {
+            let c = if i == 0 {
+                0.0
+            } else {
+                self.cum[i - 1] + (path[i] - path[i - 1]).norm()
+            };
+            self.cum.push(c);
+            if i < 2 {
+                continue;
+            }
+            let p = path[i];
+            let d = p - path[i - 2];
+            let dn = d.norm();
+            if dn < 1e-9 {
+                continue;
+            }
+            let d = d / dn;
+            // Compare with old points near p, then register p.
+            let mut hit = false;
+            if let Some((cx, cy)) = self.visit_cell(p) {
+                'near: for dy in -1..=1 {
+                    for dx in -1..=1 {
+                        let (x, y) = (cx + dx, cy + dy);
+                        if x < 0 || y < 0 || x >= self.visits_w as i64 {
+                            continue;
+                        }
+                        let Some(&j) = self.visits.get(y as usize * self.visits_w + x as usize)
+                        else {
+                            continue;
+                        };
+                        if j == u32::MAX {
+                            continue;
+                        }
+                        let j = j as usize;
+                        if j < 2 || c - self.cum[j] < 8.0 * w {
+                            continue;
+                        }
+                        let q = path[j];
+                        let e = q - path[j - 2];
+                        let en = e.norm();
+                        // Within half a width of an old midpoint (plus the cell's spread), in
+                        // the same direction to within 14°: crossing strands meet at 25° or
+                        // more, so only rope traced again passes this.
+                        if (q - p).norm() < 0.5 * w + 2.0 && en > 1e-9 && d.dot(&e) / en > 0.97 {
+                            hit = true;
+                            break 'near;
+                        }
+                    }
+                }
+                self.visits[cy as usize * self.visits_w + cx as usize] = i as u32;
+            }
+            if hit {
+                if self.retrace_run == 0.0 {
+                    self.retrace_from = i;
+                }
+                self.retrace_run += (path[i] - path[i - 1]).norm().max(1e-3);
+                if self.retrace_run > 3.0 * w {
+                    return Some(self.retrace_from);
+                }
+            } else {
+                self.retrace_run = 0.0;
+            }
+        }
+        None
     }
 
     /// Where along `p + t·n` the channel crosses the threshold going outward, searching from
@@ -206,15 +322,39 @@ impl<'a> Tracker<'a> {
         let mut path = vec![start];
         let mut blobs = Vec::new();
         let mut sec = s1;
+        // Choices made at blobs, for going back when the track runs into traced rope again or
+        // ends leaving rope untraced.
+        let mut decisions: Vec<Decision> = Vec::new();
+        let mut backtracks = 0usize;
+        // The best finished track so far, with its untraced rope (pixels).
+        let mut best: Option<(i32, usize, Track)> = None;
         loop {
             let event = self.follow(&mut sec, &mut path);
             let last = *path.last().unwrap_or(&start);
-            match event {
+            // A finished attempt: (path, stop) to be judged.
+            let done: Option<(Vec<P2>, Stop)> = match event {
                 Event::Border => {
                     path.push(back_to_border(self.ch, last, sec.d));
-                    return Some(self.finish(path, Stop::Border(last), blobs));
+                    Some((std::mem::take(&mut path), Stop::Border(last)))
                 }
-                Event::Limit => return Some(self.finish(path, Stop::Lost(last), blobs)),
+                Event::Limit => Some((std::mem::take(&mut path), Stop::Lost(last))),
+                Event::Retrace(k) => {
+                    // A wrong turn at a blob before here: take the next choice at the latest
+                    // blob that has one (depth first, a bounded number of times).
+                    while decisions.last().is_some_and(|d| d.rest.is_empty()) {
+                        decisions.pop();
+                    }
+                    if backtracks < MAX_BACKTRACKS && !decisions.is_empty() {
+                        backtracks += 1;
+                        let i = decisions.len() - 1;
+                        sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
+                        continue;
+                    }
+                    // Keep the path up to where it began to retrace.
+                    path.truncate(k.max(1));
+                    let at = *path.last().unwrap_or(&start);
+                    Some((std::mem::take(&mut path), Stop::Retraced(at)))
+                }
                 Event::Blob => {
                     // The incoming direction from before the blob began to pull the edges.
                     let d0 = self
@@ -222,27 +362,180 @@ impl<'a> Tracker<'a> {
                         .unwrap_or(sec.d);
                     let kappa = self.curvature(&path);
                     match self.exit(last, d0, kappa, &path) {
-                        Exit::Continue(s) => {
+                        Exit::Continue(mut cands) => {
+                            let s = cands.remove(0);
+                            decisions.push(Decision {
+                                path_len: path.len(),
+                                blobs_len: blobs.len(),
+                                m0: last,
+                                d0,
+                                rest: cands,
+                            });
                             let m = s.mid();
                             hermite(&mut path, last, d0, m, s.d);
                             blobs.push((last, m));
                             sec = s;
+                            None
                         }
                         Exit::End => {
                             self.end_cap(&mut path, d0);
-                            return Some(self.finish(path, Stop::FreeEnd, blobs));
+                            Some((std::mem::take(&mut path), Stop::FreeEnd))
                         }
-                        Exit::Ambiguous => {
-                            return Some(self.finish(path, Stop::Lost(last), blobs));
-                        }
+                        Exit::Ambiguous => Some((std::mem::take(&mut path), Stop::Lost(last))),
+                    }
+                }
+            };
+            let done = match done {
+                Some(d) => Some(d),
+                None if path.len() > self.max_points => {
+                    let last = *path.last().unwrap_or(&start);
+                    Some((std::mem::take(&mut path), Stop::Lost(last)))
+                }
+                None => None,
+            };
+            let Some((p, stop)) = done else { continue };
+            // Judge the attempt: a track to the free end that leaves no rope untraced is the
+            // answer; otherwise a wrong turn was taken somewhere, most likely at the blob
+            // nearest the untraced rope (a skipped loop hangs off the crossing where it was
+            // skipped), so its next continuation is tried, a bounded number of times.
+            let can_go_back = decisions.iter().any(|d| !d.rest.is_empty());
+            let (gap, missed) = if can_go_back || stop != Stop::FreeEnd {
+                self.untraced(&p)
+            } else {
+                (0, Vec::new())
+            };
+            let rank = match stop {
+                Stop::FreeEnd => 2,
+                Stop::Border(_) => 1,
+                _ => 0,
+            };
+            let tolerable = gap as f64 <= 3.0 * self.w * self.w + 20.0;
+            let attempt_path = p.clone();
+            let track = self.finish(p, stop, blobs.clone());
+            if rank == 2 && tolerable {
+                return Some(track);
+            }
+            let better = best
+                .as_ref()
+                .is_none_or(|b| rank > b.0 || rank == b.0 && gap < b.1);
+            if better {
+                best = Some((rank, gap, track));
+            }
+            let target = decisions
+                .iter()
+                .enumerate()
+                .filter(|(_, d)| !d.rest.is_empty())
+                .min_by(|a, b| {
+                    let da = nearest(&missed, a.1.m0);
+                    let db = nearest(&missed, b.1.m0);
+                    da.total_cmp(&db).then(b.0.cmp(&a.0))
+                })
+                .map(|(i, _)| i);
+            match target {
+                Some(i) if backtracks < MAX_BACKTRACKS => {
+                    backtracks += 1;
+                    path = attempt_path;
+                    sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
+                }
+                _ => return best.map(|b| b.2),
+            }
+        }
+    }
+
+    /// Goes back to decision `i` (dropping the later ones) and takes its next continuation:
+    /// the path and blobs are cut back to where they stood there and joined to it.
+    fn take_alternative(
+        &mut self,
+        decisions: &mut Vec<Decision>,
+        i: usize,
+        path: &mut Vec<P2>,
+        blobs: &mut Vec<(P2, P2)>,
+    ) -> Section {
+        decisions.truncate(i + 1);
+        let d = &mut decisions[i];
+        let s = d.rest.remove(0);
+        path.truncate(d.path_len);
+        blobs.truncate(d.blobs_len);
+        self.forget_visits();
+        let m = s.mid();
+        hermite(path, d.m0, d.d0, m, s.d);
+        blobs.push((d.m0, m));
+        s
+    }
+
+    /// Rope pixels of the traced rope's blob (the rope pixels joined to the path) farther than
+    /// half a width and a pixel and a half from the path: how many, and up to 256 of them.
+    fn untraced(&self, path: &[P2]) -> (usize, Vec<P2>) {
+        let (w, h) = (self.ch.width, self.ch.height);
+        if path.is_empty() {
+            return (0, Vec::new());
+        }
+        // Mask of pixels near the path.
+        let mut near = vec![false; w * h];
+        let rad = 0.5 * self.w + 1.5;
+        // Discs every `gap` px of path, a little larger so together they cover the band.
+        let gap = (0.5 * rad).max(0.7);
+        let rad = (rad * rad + 0.25 * gap * gap).sqrt();
+        let ri = rad.ceil() as i64;
+        let r2 = rad * rad;
+        let mut last: Option<P2> = None;
+        for (k, &p) in path.iter().enumerate() {
+            if k + 1 < path.len() && last.is_some_and(|q| (q - p).norm() < gap) {
+                continue;
+            }
+            last = Some(p);
+            let (cx, cy) = (p.x.round() as i64, p.y.round() as i64);
+            for y in (cy - ri).max(0)..=(cy + ri).min(h as i64 - 1) {
+                for x in (cx - ri).max(0)..=(cx + ri).min(w as i64 - 1) {
+                    let (dx, dy) = (x as f64 - p.x, y as f64 - p.y);
+                    if dx * dx + dy * dy <= r2 {
+                        near[y as usize * w + x as usize] = true;
                     }
                 }
             }
-            if path.len() > self.max_points {
-                let last = *path.last().unwrap_or(&start);
-                return Some(self.finish(path, Stop::Lost(last), blobs));
+        }
+        // Flood the rope blob from the path's rope pixels (4-neighbours).
+        let mut seen = vec![false; w * h];
+        let mut stack: Vec<usize> = Vec::new();
+        for p in path.iter().step_by(4) {
+            let (x, y) = (p.x.round() as i64, p.y.round() as i64);
+            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && self.ch.inside_px(x, y) {
+                let i = y as usize * w + x as usize;
+                if !seen[i] {
+                    seen[i] = true;
+                    stack.push(i);
+                }
             }
         }
+        let (mut count, mut missed) = (0usize, Vec::new());
+        while let Some(i) = stack.pop() {
+            let (x, y) = ((i % w) as i64, (i / w) as i64);
+            if !near[i] {
+                count += 1;
+                if missed.len() < 256 && count % 3 == 1 {
+                    missed.push(P2::new(x as f64, y as f64));
+                }
+            }
+            for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
+                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
+                    continue;
+                }
+                let j = ny as usize * w + nx as usize;
+                if !seen[j] && self.ch.inside_px(nx, ny) {
+                    seen[j] = true;
+                    stack.push(j);
+                }
+            }
+        }
+        (count, missed)
+    }
+
+    /// Empties the visit grid (after going back): the kept path is registered again on the
+    /// next check.
+    fn forget_visits(&mut self) {
+        self.visits.fill(u32::MAX);
+        self.cum.clear();
+        self.retrace_run = 0.0;
     }
 
     fn finish(&self, path: Vec<P2>, stop: Stop, blobs: Vec<(P2, P2)>) -> Track {
@@ -306,6 +599,9 @@ impl<'a> Tracker<'a> {
                     path.push(m2);
                     last_emit = m2;
                     good += 1;
+                    if let Some(k) = self.retracing(path) {
+                        return Event::Retrace(k);
+                    }
                     if good > 2 && (0.7 * w..1.3 * w).contains(&width) {
                         self.widths.push(width as f32);
                         self.w = 0.97 * self.w + 0.03 * width;
@@ -448,7 +744,7 @@ impl<'a> Tracker<'a> {
             if resolved || r >= 3.0 * w {
                 // Every clean strand here is a candidate; the continuation is the one joined to
                 // the incoming rope with the least bending (mBEST's criterion).
-                let mut best: Option<(f64, Section)> = None;
+                let mut cands: Vec<(f64, Section)> = Vec::new();
                 for run in runs.iter().filter(|run| clean(run)) {
                     let (a, b) = *run;
                     let mid = (a + b) as f64 * 0.5 * da;
@@ -467,25 +763,139 @@ impl<'a> Tracker<'a> {
                     {
                         continue;
                     }
-                    let e = bending(m0, d0, s.mid(), s.d);
-                    if best.as_ref().is_none_or(|b| e < b.0) {
-                        best = Some((e, s));
-                    }
+                    cands.push((bending(m0, d0, s.mid(), s.d), s));
                 }
-                match best {
-                    Some((_, s)) if resolved => return Exit::Continue(s),
-                    Some((e, s)) if fallback.as_ref().is_none_or(|f| e < f.0) => {
-                        fallback = Some((e, s));
-                    }
-                    _ => {}
+                cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+                if resolved && cands.len() >= 2 {
+                    self.order_by_pairing(m0, &mut cands);
+                }
+                if resolved && !cands.is_empty() {
+                    return Exit::Continue(cands.into_iter().map(|c| c.1).collect());
+                }
+                if let Some(&(e, s)) = cands.first()
+                    && fallback.as_ref().is_none_or(|f| e < f.0)
+                {
+                    fallback = Some((e, s));
                 }
             }
             r += 0.5 * w.max(2.0);
         }
         match fallback {
-            Some((_, s)) => Exit::Continue(s),
+            Some((_, s)) => Exit::Continue(vec![s]),
             None => Exit::Ambiguous,
         }
+    }
+
+    /// Rope arms leaving a blob: where a circle of `radius` about `c` meets rope, each as a
+    /// section directed outward. Empty when the circle still runs along merged rope.
+    fn arms(&self, c: P2, radius: f64) -> Vec<Section> {
+        let w = self.w;
+        let th = self.ch.threshold;
+        let da = (0.7 / radius).min(0.05);
+        let n = (std::f64::consts::TAU / da).ceil() as usize;
+        let da = std::f64::consts::TAU / n as f64;
+        let at = |i: usize| rot(V2::new(1.0, 0.0), i as f64 * da);
+        let inside: Vec<bool> = (0..n)
+            .map(|i| {
+                let p = c + at(i) * radius;
+                self.ch.contains(p) && self.ch.sample(p) > th
+            })
+            .collect();
+        let Some(first_out) = inside.iter().position(|&b| !b) else {
+            return Vec::new();
+        };
+        let mut arms = Vec::new();
+        let mut k = 0;
+        while k < n {
+            if !inside[(first_out + k) % n] {
+                k += 1;
+                continue;
+            }
+            let a = k;
+            while k < n && inside[(first_out + k) % n] {
+                k += 1;
+            }
+            let len = (k - a) as f64 * da * radius;
+            if len < 0.3 * w {
+                continue;
+            }
+            if len > 2.5 * w + 2.0 {
+                return Vec::new();
+            }
+            let mid = first_out as f64 + (a + k - 1) as f64 * 0.5;
+            let dir = rot(V2::new(1.0, 0.0), mid * da);
+            let p = c + dir * radius;
+            let Some(mut s) = self.acquire(p, dir, 50f64.to_radians(), 1.5 * w + 2.0) else {
+                return Vec::new();
+            };
+            if !(0.6 * w..1.4 * w + 1.0).contains(&s.width()) {
+                return Vec::new();
+            }
+            if s.d.dot(&dir) < 0.0 {
+                s.d = -s.d;
+                std::mem::swap(&mut s.l, &mut s.r);
+            }
+            arms.push(s);
+        }
+        arms
+    }
+
+    /// Reorders the candidate continuations at a crossing by the pairing of all four arms
+    /// (mBEST): the incoming arm joins one candidate and the two arms left join each other,
+    /// and the pairing with the least total bending wins. Choosing by the incoming strand's
+    /// bending alone takes the straighter way even when that leaves the other strand a sharp
+    /// V (two strands touching is not what a crossing looks like; an X is). Left as it was
+    /// unless exactly four arms are seen.
+    fn order_by_pairing(&self, m0: P2, cands: &mut [(f64, Section)]) {
+        let w = self.w;
+        let mean = cands.iter().fold(V2::zeros(), |a, c| a + c.1.mid().coords) / cands.len() as f64;
+        let c = m0 + (P2::from(mean) - m0) * 0.5;
+        let radius = cands.iter().map(|k| (k.1.mid() - c).norm()).sum::<f64>() / cands.len() as f64
+            + 0.25 * w;
+        if radius < w {
+            return;
+        }
+        let arms = self.arms(c, radius);
+        if arms.len() != 4 {
+            return;
+        }
+        let unit = |v: V2| v / v.norm().max(1e-9);
+        let back = unit(m0 - c);
+        let Some(inc) = (0..4).max_by(|&i, &j| {
+            unit(arms[i].mid() - c)
+                .dot(&back)
+                .total_cmp(&unit(arms[j].mid() - c).dot(&back))
+        }) else {
+            return;
+        };
+        if unit(arms[inc].mid() - c).dot(&back) < 0.5 {
+            return;
+        }
+        let join = |a: &Section, b: &Section| {
+            bending(a.mid(), -a.d, b.mid(), b.d).min(bending(b.mid(), -b.d, a.mid(), a.d))
+        };
+        let mut costs = Vec::with_capacity(cands.len());
+        let mut used = [false; 4];
+        for (_, s) in cands.iter() {
+            let dir = unit(s.mid() - c);
+            let Some(j) = (0..4).filter(|&j| j != inc).max_by(|&i, &j| {
+                unit(arms[i].mid() - c)
+                    .dot(&dir)
+                    .total_cmp(&unit(arms[j].mid() - c).dot(&dir))
+            }) else {
+                return;
+            };
+            if unit(arms[j].mid() - c).dot(&dir) < 0.8 || used[j] {
+                return;
+            }
+            used[j] = true;
+            let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
+            costs.push(join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]));
+        }
+        for (k, c) in costs.into_iter().enumerate() {
+            cands[k].0 = c;
+        }
+        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
     }
 
     /// Puts the free end of the midline half a width inside the rope's tip (the centre of the
@@ -528,12 +938,23 @@ enum Event {
     Blob,
     Border,
     Limit,
+    /// Running along traced rope again from this path index.
+    Retrace(usize),
 }
 
 enum Exit {
-    Continue(Section),
+    /// The candidate continuations, least bending first.
+    Continue(Vec<Section>),
     End,
     Ambiguous,
+}
+
+/// Distance from `p` to the nearest of `pts` (infinite when there are none).
+fn nearest(pts: &[P2], p: P2) -> f64 {
+    pts.iter()
+        .map(|q| (q - p).norm_squared())
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
 }
 
 /// Where the ray `p + t·d` (t ≥ 0) leaves the image rectangle.
