@@ -93,3 +93,26 @@ fn figure3_runs_on_a_figure2_rope_and_crosses_the_free_end_over_the_base() {
     let fin = out.final_gauss_code.unwrap();
     assert!(fin.split(' ').count() >= 2, "final {fin}");
 }
+
+#[test]
+fn vision_is_told_where_the_standing_end_leaves_the_image() {
+    for seed in [1, 2, 3, 4] {
+        let mut c = cell(seed);
+        let hint = c.standing_hint().expect("the simulated cell knows its pin");
+        let cam = c.camera().clone();
+        let (w, h) = (cam.width as f64 - 1.0, cam.height as f64 - 1.0);
+        assert!(
+            hint.x <= 0.0 || hint.y <= 0.0 || hint.x >= w || hint.y >= h,
+            "seed {seed}: the hint {hint:?} lies on the image border"
+        );
+        let ex = c
+            .execute(&knotwork::lang::parametric::Command::Create)
+            .unwrap();
+        let g = &ex.frame.unwrap().graph;
+        let first = g.segments[0].pixels.as_ref().unwrap()[0];
+        assert!(
+            (first - hint).norm() < 40.0,
+            "seed {seed}: traced from {first:?}, the pin is off the border at {hint:?}"
+        );
+    }
+}

@@ -76,6 +76,9 @@ pub struct ArmWorkcell {
     /// The last image taken, even when vision could not trace it (kept for the session, so
     /// the user sees what the camera saw when `create` failed).
     last_capture: Option<image::RgbImage>,
+    /// Where the standing end leaves the image, when the set-up says so (a real cell: where the
+    /// rope is clamped off the table); the simulated cell knows its pin.
+    standing_hint: Option<crate::geometry::P2>,
     held: Option<Held>,
     description: String,
     /// Held point, arm state and plans of the commands previewed since the last execute, so a
@@ -198,6 +201,7 @@ impl ArmWorkcell {
             eyes,
             frame: None,
             last_capture: None,
+            standing_hint: None,
             held: None,
             description,
             preview_chain: None,
@@ -247,10 +251,38 @@ impl ArmWorkcell {
         self.last_capture.as_ref()
     }
 
+    /// Tells vision where the standing end leaves the image (pixel): the rope may also touch
+    /// the border elsewhere, or run its free end out of view.
+    pub fn set_standing_hint(&mut self, px: Option<crate::geometry::P2>) {
+        self.standing_hint = px;
+    }
+
+    /// The standing-end hint: the one set, or on the simulated cell the image border point
+    /// nearest the pin the standing end is held at (set-up knowledge, as a real cell's clamp).
+    pub fn standing_hint(&self) -> Option<crate::geometry::P2> {
+        if self.standing_hint.is_some() {
+            return self.standing_hint;
+        }
+        let Eyes::Simulated { world, .. } = &self.eyes else {
+            return None;
+        };
+        let pin = world.lock().unwrap_or_else(|p| p.into_inner()).anchor?;
+        let px = self.camera.project(&crate::geometry::P3::from(pin))?;
+        let (w, h) = (self.camera.width as f64, self.camera.height as f64);
+        Some(crate::geometry::P2::new(
+            px.x.clamp(0.0, w - 1.0),
+            px.y.clamp(0.0, h - 1.0),
+        ))
+    }
+
     fn create(&mut self) -> Result<Executed, CellError> {
         let (image, depth) = self.capture()?;
         self.last_capture = Some(image.clone());
-        let traced = crate::vision::trace(&image, depth.as_ref(), &self.calibration)
+        let options = crate::vision::TraceOptions {
+            standing_hint: self.standing_hint(),
+            ..Default::default()
+        };
+        let traced = crate::vision::trace_with(&image, depth.as_ref(), &self.calibration, &options)
             .map_err(|e| CellError(format!("vision: {e}")))?;
         let frame = Frame {
             image,

@@ -37,6 +37,10 @@ pub struct RunArgs {
     /// With --port: the camera's calibration (JSON, docs/formats.md); default: the simulated camera.
     #[arg(long)]
     pub camera: Option<PathBuf>,
+    /// Where the standing end leaves the image, `U,V` in pixels (where the rope is clamped off
+    /// the table); the simulated cell knows its pin.
+    #[arg(long, value_parser = super::trace::parse_pixel)]
+    pub standing: Option<crate::geometry::P2>,
     /// Write the controller transcript here (also on failure, up to the fault).
     #[arg(long)]
     pub transcript: Option<PathBuf>,
@@ -116,6 +120,9 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         }
     }
     .map_err(|e| CliError::io(e.to_string()))?;
+    if a.standing.is_some() {
+        cell.set_standing_hint(a.standing);
+    }
     eprintln!("connected: {}", cell.describe());
     let settings = match &a.port {
         None => CellSettings::Simulated {

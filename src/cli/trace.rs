@@ -28,7 +28,7 @@ pub struct TraceArgs {
     pub standing: Option<crate::geometry::P2>,
 }
 
-fn parse_pixel(s: &str) -> Result<crate::geometry::P2, String> {
+pub(crate) fn parse_pixel(s: &str) -> Result<crate::geometry::P2, String> {
     let mut it = s.split(',').map(|t| t.trim().parse::<f64>());
     match (it.next(), it.next(), it.next()) {
         (Some(Ok(u)), Some(Ok(v)), None) if u.is_finite() && v.is_finite() => {
