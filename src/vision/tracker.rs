@@ -484,13 +484,20 @@ impl<'a> Tracker<'a> {
                 continue;
             }
             last = Some(p);
-            let (cx, cy) = (p.x.round() as i64, p.y.round() as i64);
+            let cy = p.y.round() as i64;
+            // Each row of the disc is one span: fill it, no per-pixel distance test.
             for y in (cy - ri).max(0)..=(cy + ri).min(h as i64 - 1) {
-                for x in (cx - ri).max(0)..=(cx + ri).min(w as i64 - 1) {
-                    let (dx, dy) = (x as f64 - p.x, y as f64 - p.y);
-                    if dx * dx + dy * dy <= r2 {
-                        near[y as usize * w + x as usize] = true;
-                    }
+                let dy = y as f64 - p.y;
+                let half = r2 - dy * dy;
+                if half < 0.0 {
+                    continue;
+                }
+                let half = half.sqrt();
+                let x0 = ((p.x - half).ceil() as i64).max(0);
+                let x1 = ((p.x + half).floor() as i64).min(w as i64 - 1);
+                if x0 <= x1 {
+                    let row = y as usize * w;
+                    near[row + x0 as usize..=row + x1 as usize].fill(true);
                 }
             }
         }
@@ -1016,6 +1023,15 @@ fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
                 break;
             }
             let (c, d) = (out[k - 2], out[k - 1]);
+            // Boxes that do not overlap cannot intersect: most pieces are far from `ab`.
+            let apart = c.x.max(d.x) < a.x.min(b.x)
+                || c.x.min(d.x) > a.x.max(b.x)
+                || c.y.max(d.y) < a.y.min(b.y)
+                || c.y.min(d.y) > a.y.max(b.y);
+            if apart {
+                k -= 1;
+                continue;
+            }
             if let Some((_, t)) = crate::geometry::segment_intersection(&c, &d, &a, &b) {
                 let q = a + (b - a) * t;
                 out.truncate(k - 1);
