@@ -1,6 +1,14 @@
 //! The benchmark scene of issue 4, shared by `knotwork sim-bench`, the criterion bench and the
 //! tests: a 1.0 m rope of 1 cm diameter and 80 g on the table; repeatedly grasp a random point,
 //! lift it 10 cm, carry it 30 cm over the rope, lower it and drop it.
+//!
+//! The scene is kept to what an arm over a table can do. The rope lies wholly on a table that
+//! reaches 40 cm beyond the camera's view on every side, its standing end pinned on the table
+//! just below the view (the cell's usual table ends 2.5 cm below the view and the standing end
+//! runs off it: there, carries dragged slack over that edge, the rope slid off under its own
+//! weight and hung from the pin, and later "grasps" reached under the table top for rope below
+//! it, pulling rope through the slab). Only rope lying on the table top inside the view is
+//! grasped, and goals stay within the rope's reach from the pin.
 
 use super::{GripperPose, RopeSpec, SimError, SimParams, StartOptions, World};
 use rand::{Rng, SeedableRng};
@@ -42,18 +50,20 @@ pub fn random_carry(world: &mut World, rng: &mut ChaCha8Rng) -> bool {
     let d = world.diameter();
     let n = world.rope.segments();
     let l = world.rope.rest;
-    // Not too near the pinned standing end, which runs off the table edge.
+    // Not too near the pinned standing end.
     let first = ((0.15 / l).ceil() as usize).min(n - 1);
     let x = world.rope.x.clone();
     // A point lying on the table inside the camera's view (what vision could pick).
     let view = super::Table::for_camera(&crate::camera::Camera::default(), -0.04);
-    let mut k = rng.random_range(first..=n);
-    for _ in 0..50 {
-        if view.over(&x[k]) && x[k].z < 2.0 * d {
-            break;
-        }
-        k = rng.random_range(first..=n);
-    }
+    let on_table = |p: &nalgebra::Vector3<f64>| view.over(p) && p.z > 0.0 && p.z < 2.0 * d;
+    let Some(k) = (0..50)
+        .map(|_| rng.random_range(first..=n))
+        .find(|&k| on_table(&x[k]))
+    else {
+        // No rope on the table in view: nothing to grasp; let time pass.
+        world.settle_for(0.1);
+        return false;
+    };
     let p = x[k];
     let t = if k < n {
         x[k + 1] - x[k - 1]
@@ -121,6 +131,7 @@ pub fn run(
     let opts = StartOptions {
         segments: Some(segments),
         edge: Some(super::Edge::Bottom),
+        table_margin: Some(0.4),
         ..StartOptions::default()
     };
     let mut world = World::random_start(spec, seed, &opts)?;

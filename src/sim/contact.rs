@@ -219,7 +219,18 @@ impl Grid {
 /// Pushes the pair apart to distance `d` (one Gauss–Seidel projection of the non-penetration
 /// constraint), weighting the four particles by inverse mass and barycentric share. Returns the
 /// normal correction applied (m), which feeds the friction that follows.
-pub fn project_pair(x: &mut [V3], w: &[f64], p: &Pair, d: f64) -> Option<(f64, V3, f64, f64)> {
+///
+/// The impulse on kinematic particles (w = 0: held, pinned, stuck to the table) is added to
+/// `react`; when all four are kinematic the impulse they would need with inverse mass
+/// `w_free` is recorded instead, so a rope pressed into a stuck one pushes it loose.
+pub fn project_pair(
+    x: &mut [V3],
+    w: &[f64],
+    p: &Pair,
+    d: f64,
+    react: &mut [V3],
+    w_free: f64,
+) -> Option<(f64, V3, f64, f64)> {
     let (i, j) = (p.a as usize, p.b as usize);
     let (p0, p1, q0, q1) = (x[i], x[i + 1], x[j], x[j + 1]);
     let (s, t) = closest_params(&p0, &p1, &q0, &q1);
@@ -269,14 +280,23 @@ pub fn project_pair(x: &mut [V3], w: &[f64], p: &Pair, d: f64) -> Option<(f64, V
     }
     let (a0, a1, b0, b1) = (1.0 - s, s, 1.0 - t, t);
     let wsum = a0 * a0 * w[i] + a1 * a1 * w[i + 1] + b0 * b0 * w[j] + b1 * b1 * w[j + 1];
+    let shares = [(i, a0), (i + 1, a1), (j, -b0), (j + 1, -b1)];
     if wsum <= 0.0 {
+        let wsum = (a0 * a0 + a1 * a1 + b0 * b0 + b1 * b1) * w_free;
+        let lambda = -c / wsum;
+        for (k, share) in shares {
+            react[k] += normal * (share * lambda);
+        }
         return None;
     }
     let lambda = -c / wsum;
-    x[i] += normal * (a0 * w[i] * lambda);
-    x[i + 1] += normal * (a1 * w[i + 1] * lambda);
-    x[j] -= normal * (b0 * w[j] * lambda);
-    x[j + 1] -= normal * (b1 * w[j + 1] * lambda);
+    for (k, share) in shares {
+        if w[k] > 0.0 {
+            x[k] += normal * (share * w[k] * lambda);
+        } else {
+            react[k] += normal * (share * lambda);
+        }
+    }
     Some((-c, normal, s, t))
 }
 
@@ -384,7 +404,8 @@ mod tests {
             side: 1,
         };
         let d = 0.006;
-        project_pair(&mut x, &w, &pair, d).expect("in contact");
+        let mut react = vec![V3::zeros(); 5];
+        project_pair(&mut x, &w, &pair, d, &mut react, 1.0).expect("in contact");
         let za = (x[0].z + x[1].z) / 2.0;
         let zb = (x[3].z + x[4].z) / 2.0;
         assert!(za - zb > d - 1e-9, "{za} {zb}");

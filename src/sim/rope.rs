@@ -36,8 +36,18 @@ pub struct Rope {
     pub w: Vec<f64>,
     /// Inverse mass of a free particle.
     pub w_free: f64,
-    bend_lambda: Vec<V3>,
+    /// Impulses (mass × displacement, N·s²) on kinematic particles (w = 0: held, pinned,
+    /// stuck) during the current substep from what no free particle can absorb: rope contact,
+    /// and segments between two kinematic particles whose length the substep's motion changed.
+    /// Over h², a force.
+    pub(crate) react: Vec<V3>,
+    pub(crate) bend_lambda: Vec<V3>,
     scratch: Vec<V3>,
+    // Workspace of the direct bending solve (banded LDLᵀ).
+    bend_d: Vec<f64>,
+    bend_l1: Vec<f64>,
+    bend_l2: Vec<f64>,
+    bend_rhs: Vec<V3>,
     // Workspace of the direct chain solve.
     dirs: Vec<V3>,
     diag: Vec<f64>,
@@ -80,7 +90,12 @@ impl Rope {
             w: vec![w_free; n + 1],
             w_free,
             bend_lambda: vec![V3::zeros(); n + 1],
+            react: vec![V3::zeros(); n + 1],
             scratch: vec![V3::zeros(); n + 1],
+            bend_d: vec![0.0; n + 1],
+            bend_l1: vec![0.0; n + 1],
+            bend_l2: vec![0.0; n + 1],
+            bend_rhs: vec![V3::zeros(); n + 1],
             dirs: vec![V3::zeros(); n],
             diag: vec![0.0; n],
             upper: vec![0.0; n],
@@ -116,6 +131,7 @@ impl Rope {
 
     pub(crate) fn reset_lambdas(&mut self) {
         self.bend_lambda.iter_mut().for_each(|l| *l = V3::zeros());
+        self.react.iter_mut().for_each(|l| *l = V3::zeros());
     }
 
     /// All length constraints at once: one Newton step of the chain's constraint system.
@@ -133,18 +149,29 @@ impl Rope {
             self.dirs[i] = if len > 1e-12 { e / len } else { V3::zeros() };
             self.rhs[i] = -(len - l);
         }
+        // A whisker of compliance keeps the pivots positive where a free particle sits in a
+        // straight line between two kinematic ones (the two rows are then parallel).
+        let eps = 1e-9 * self.w_free;
         for i in 0..n {
             let d = self.w[i] + self.w[i + 1];
-            self.diag[i] = d;
+            self.diag[i] = if d > 0.0 { d + eps } else { 0.0 };
             self.upper[i] = if i + 1 < n {
                 -self.w[i + 1] * self.dirs[i].dot(&self.dirs[i + 1])
             } else {
                 0.0
             };
         }
-        // Rows of segments with both ends kinematic carry no unknown: identity rows.
+        // Rows of segments with both ends kinematic carry no unknown: identity rows. What this
+        // substep's motion did to their length (a held point pulling on a stuck one) nothing
+        // can correct: it is a load on both ends, the impulse that would correct it were one
+        // end free.
         for i in 0..n {
             if self.diag[i] <= 0.0 {
+                let len = l - self.rhs[i];
+                let dc = len - (self.x_prev[i + 1] - self.x_prev[i]).norm();
+                let lam = -dc / self.w_free;
+                self.react[i] -= self.dirs[i] * lam;
+                self.react[i + 1] += self.dirs[i] * lam;
                 self.diag[i] = 1.0;
                 self.rhs[i] = 0.0;
                 self.upper[i] = 0.0;
@@ -173,9 +200,15 @@ impl Rope {
         }
         // An infeasible system (rope pulled taut between two held points) has no solution;
         // bound the step so it stays bounded instead of diverging.
-        let cap = 0.25 * l;
+        // (Multipliers are mass × length; a pull on a long chain moves the whole chain's mass,
+        // so the bound is a quarter segment for the whole rope's mass.)
+        let cap = 0.25 * l * (n + 1) as f64 / self.w_free;
         for r in &mut self.rhs {
-            *r = r.clamp(-cap, cap);
+            *r = if r.is_finite() {
+                r.clamp(-cap, cap)
+            } else {
+                0.0
+            };
         }
         for i in 0..=n {
             let mut dx = V3::zeros();
@@ -189,7 +222,90 @@ impl Rope {
         }
     }
 
-    /// One sweep of the XPBD bending constraints with compliance `alpha_tilde = α / h²`.
+    /// All bending constraints at once, with compliance `alpha_tilde = α / h²`.
+    ///
+    /// `C_k = x(k−1) − 2x(k) + x(k+1)` is linear in the positions, so its gradient is the
+    /// constant stencil (1, −2, 1) and the XPBD system `(J W Jᵀ + α̃) Δλ = −C − α̃ λ` is one
+    /// pentadiagonal, symmetric positive definite matrix shared by the x, y and z components:
+    /// a banded LDLᵀ solves it exactly in O(N). (A Gauss–Seidel sweep over a bend that is stiff
+    /// for the substep, α̃ ≪ w, carries each correction along the sweep direction; with few
+    /// iterations that bias pumped a travelling wave into a tight bend until it whipped.)
+    pub(crate) fn solve_bend_direct(&mut self, alpha_tilde: f64) {
+        let n = self.segments();
+        if n < 2 {
+            return;
+        }
+        // Rows r = 0..m for the constraints at interior particles k = r + 1.
+        let m = n - 1;
+        let w = &self.w;
+        let (d, l1, l2, b) = (
+            &mut self.bend_d,
+            &mut self.bend_l1,
+            &mut self.bend_l2,
+            &mut self.bend_rhs,
+        );
+        for r in 0..m {
+            let k = r + 1;
+            let c = self.x[k - 1] - self.x[k] * 2.0 + self.x[k + 1];
+            b[r] = -c - self.bend_lambda[k] * alpha_tilde;
+            // A(r, r), A(r, r+1), A(r, r+2).
+            let a = w[k - 1] + 4.0 * w[k] + w[k + 1] + alpha_tilde;
+            let e = if r + 1 < m {
+                -2.0 * (w[k] + w[k + 1])
+            } else {
+                0.0
+            };
+            let f = if r + 2 < m { w[k + 1] } else { 0.0 };
+            let mut dr = a;
+            let mut er = e;
+            if r >= 1 {
+                dr -= l1[r - 1] * l1[r - 1] * d[r - 1];
+                er -= l1[r - 1] * l2[r - 1] * d[r - 1];
+            }
+            if r >= 2 {
+                dr -= l2[r - 2] * l2[r - 2] * d[r - 2];
+            }
+            d[r] = dr;
+            l1[r] = er / dr;
+            l2[r] = f / dr;
+        }
+        // Forward substitution, diagonal, backward substitution (in place in b).
+        for r in 0..m {
+            let mut y = b[r];
+            if r >= 1 {
+                y -= b[r - 1] * l1[r - 1];
+            }
+            if r >= 2 {
+                y -= b[r - 2] * l2[r - 2];
+            }
+            b[r] = y;
+        }
+        for r in 0..m {
+            b[r] /= d[r];
+        }
+        for r in (0..m).rev() {
+            let mut z = b[r];
+            if r + 1 < m {
+                z -= b[r + 1] * l1[r];
+            }
+            if r + 2 < m {
+                z -= b[r + 2] * l2[r];
+            }
+            b[r] = z;
+        }
+        for r in 0..m {
+            let k = r + 1;
+            let dl = b[r];
+            self.bend_lambda[k] += dl;
+            self.x[k - 1] += dl * w[k - 1];
+            self.x[k] -= dl * (2.0 * w[k]);
+            self.x[k + 1] += dl * w[k + 1];
+        }
+    }
+
+    /// One sweep of the XPBD bending constraints with compliance `alpha_tilde = α / h²` (the
+    /// Gauss–Seidel form the direct solve replaces; kept as its reference in the tests).
+    #[cfg(test)]
     pub(crate) fn solve_bend(&mut self, alpha_tilde: f64) {
         let n = self.segments();
         for i in 1..n {
@@ -236,6 +352,48 @@ impl Rope {
             if *w > 0.0 {
                 *v *= air;
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_direct_bending_solve_is_the_converged_gauss_seidel_one() {
+        let spec = RopeSpec::preset("bench").unwrap();
+        let path: Vec<P3> = (0..=40)
+            .map(|i| {
+                let t = i as f64 / 40.0;
+                P3::new(t * 0.5, 0.1 * (7.0 * t).sin(), 0.02 * (11.0 * t).cos())
+            })
+            .collect();
+        let mut a = Rope::along(spec, &path, 30);
+        a.w[0] = 0.0;
+        a.w[12] = 0.0;
+        a.w[13] = 0.0;
+        let mut b = a.clone();
+        for alpha_tilde in [0.1 * a.w_free, 10.0 * a.w_free] {
+            a.reset_lambdas();
+            b.reset_lambdas();
+            let (mut xa, mut xb) = (a.clone(), b.clone());
+            xa.solve_bend_direct(alpha_tilde);
+            for _ in 0..20_000 {
+                xb.solve_bend(alpha_tilde);
+            }
+            let worst =
+                xa.x.iter()
+                    .zip(&xb.x)
+                    .map(|(p, q)| (p - q).norm())
+                    .fold(0.0, f64::max);
+            assert!(worst < 1e-9, "alpha~ {alpha_tilde}: {worst}");
+            let moved =
+                xa.x.iter()
+                    .zip(&a.x)
+                    .map(|(p, q)| (p - q).norm())
+                    .fold(0.0, f64::max);
+            assert!(moved > 1e-4, "{moved}");
         }
     }
 }

@@ -124,6 +124,8 @@ pub struct SimStats {
     pub pass_throughs: u64,
     /// Times the rope was pulled taut enough to slip out of the closed gripper.
     pub slips: u64,
+    /// Times a particle stuck to the table by static friction came loose.
+    pub releases: u64,
     /// When and on which segment the worst strain was seen.
     pub max_stretch_at: (f64, usize),
     /// The first few pass-throughs, for diagnosis.
@@ -157,6 +159,10 @@ pub struct StartOptions {
     pub edge: Option<Edge>,
     /// Settle to rest after laying the rope down.
     pub settle: bool,
+    /// None: the cell's table, its standing edge 2.5 cm outside the view (the standing end runs
+    /// off it to the pin). Some(m): a table reaching `m` metres outside the view on every side,
+    /// so the pin and the whole rope lie on it.
+    pub table_margin: Option<f64>,
 }
 
 impl Default for StartOptions {
@@ -166,6 +172,7 @@ impl Default for StartOptions {
             segments: None,
             edge: None,
             settle: true,
+            table_margin: None,
         }
     }
 }
@@ -185,6 +192,10 @@ pub struct World {
     target: GripperPose,
     grid: Grid,
     table_push: Vec<f64>,
+    /// Particles held by static friction on the table top (see `release_overloaded`).
+    stuck: Vec<bool>,
+    /// Particles that came loose in this substep: they do not stick again within it.
+    loose: Vec<bool>,
 }
 
 impl World {
@@ -229,6 +240,8 @@ impl World {
         let gripper = Gripper::default();
         Ok(World {
             table_push: vec![0.0; rope.x.len()],
+            stuck: vec![false; rope.x.len()],
+            loose: vec![false; rope.x.len()],
             rope,
             table,
             target: gripper.pose,
@@ -246,7 +259,10 @@ impl World {
     /// Deterministic for a seed on one machine.
     pub fn random_start(spec: RopeSpec, seed: u64, opts: &StartOptions) -> Result<World, SimError> {
         spec.validate()?;
-        let (path, table) = random_path(&spec, seed, &opts.camera, opts.edge)?;
+        let (path, mut table) = random_path(&spec, seed, &opts.camera, opts.edge)?;
+        if let Some(m) = opts.table_margin {
+            table = Table::for_camera(&opts.camera, m);
+        }
         let mut w = World::new(spec, &path, opts.segments, table, true)?;
         if opts.settle {
             w.settle();
@@ -381,14 +397,15 @@ impl World {
 
     fn substep(&mut self, h: f64, pose: &GripperPose) {
         let spec = &self.rope.spec;
+        let ei = spec.bending_stiffness;
+        let mu_table = spec.friction_table;
+        let r = spec.diameter / 2.0;
         let d = spec.diameter;
-        let r = d / 2.0;
         let l = self.rope.rest;
         let g = self.params.gravity;
-        let mu_table = spec.friction_table;
-        let mu_self = spec.friction_self;
-        let alpha_tilde = if spec.bending_stiffness > 0.0 {
-            l * l * l / spec.bending_stiffness / (h * h)
+        // Bending compliance α̃ = α / h², α = l³ / EI (see rope.rs).
+        let alpha_tilde = if ei > 0.0 {
+            l * l * l / ei / (h * h)
         } else {
             f64::INFINITY
         };
@@ -403,87 +420,59 @@ impl World {
         }
         for (i, local) in &self.gripper.held {
             rope.x[*i] = pose.to_world(&V3::from(*local));
+            self.stuck[*i] = false;
         }
         if let Some(a) = self.anchor {
             rope.x[0] = a;
+            self.stuck[0] = false;
         }
+        // Static friction: a particle stuck to the table top stays where it is, kinematic in
+        // the solve, until the load on it leaves the friction cone (see `release_overloaded`).
+        for i in 0..rope.x.len() {
+            if self.stuck[i] {
+                if rope.w[i] > 0.0 {
+                    rope.x[i] = rope.x_prev[i];
+                    rope.w[i] = 0.0;
+                } else {
+                    self.stuck[i] = false;
+                }
+            }
+        }
+        self.loose.iter_mut().for_each(|l| *l = false);
         // Candidates: capsules that can touch within this substep.
         let min_gap = ((1.6 * d / l).ceil() as usize + 1).max(2);
         self.grid
             .gather(&rope.x, &rope.x_prev, min_gap, l + 1.5 * d, 1.5 * d);
         rope.reset_lambdas();
         self.table_push.iter_mut().for_each(|p| *p = 0.0);
-        let iters = self.params.iterations.max(1);
-        for it in 0..iters {
-            let last = it + 1 == iters;
-            if alpha_tilde.is_finite() {
-                rope.solve_bend(alpha_tilde);
-            }
-            for _ in 0..self.params.stretch_sweeps.max(1) {
-                rope.solve_stretch_direct();
-            }
-            for p in &self.grid.pairs {
-                if let Some((depth, normal, s, t)) = project_pair(&mut rope.x, &rope.w, p, d)
-                    && last
-                    && mu_self > 0.0
-                {
-                    pair_friction(
-                        &mut rope.x,
-                        &rope.x_prev,
-                        &rope.w,
-                        p,
-                        depth,
-                        &normal,
-                        s,
-                        t,
-                        mu_self,
-                    );
-                }
-            }
-            // Table.
-            for i in 0..rope.x.len() {
-                if rope.w[i] <= 0.0 {
-                    continue;
-                }
-                let p = rope.x[i];
-                let inside = self.table.over(&p);
-                let thick = self.table.thickness;
-                if inside && p.z < r && p.z > -thick - r {
-                    // Inside the slab (or its skin): leave by the face the particle came
-                    // through at the start of the substep, never by a jump through the slab.
-                    let q = rope.x_prev[i];
-                    if q.z >= -0.5 * thick && self.table.over(&q) || q.z >= r * 0.5 {
-                        self.table_push[i] += r - p.z;
-                        rope.x[i].z = r;
-                    } else if q.z <= -thick {
-                        rope.x[i].z = -thick - r;
-                    } else {
-                        // Came in through a side: back out horizontally past that side.
-                        let t = &self.table;
-                        if q.x < t.min_x {
-                            rope.x[i].x = t.min_x - r;
-                        } else if q.x > t.max_x {
-                            rope.x[i].x = t.max_x + r;
-                        } else if q.y < t.min_y {
-                            rope.x[i].y = t.min_y - r;
-                        } else if q.y > t.max_y {
-                            rope.x[i].y = t.max_y + r;
-                        } else {
-                            rope.x[i].z = r;
-                        }
-                    }
-                } else if !inside {
-                    let q = self.table.closest(&p);
-                    let diff = p - q;
-                    let dist = diff.norm();
-                    if dist < r && dist > 1e-12 {
-                        rope.x[i] = q + diff * (r / dist);
-                    }
-                }
+        // Rope resting on the table top: its weight's drop of this substep (g h²) is the table's
+        // push, taken before the solve so bending never sees a resting particle sunk below its
+        // stuck neighbours (micrometres of that read as loads of the order of the weight).
+        for i in 0..rope.x.len() {
+            let (p, q) = (rope.x[i], rope.x_prev[i]);
+            if rope.w[i] > 0.0 && p.z < r && q.z >= 0.5 * r && self.table.over(&p) {
+                self.table_push[i] += r - p.z;
+                rope.x[i].z = r;
             }
         }
-        // Coulomb friction against the table, at position level: the tangential motion of this
-        // substep is cancelled up to mu times the normal push the table gave.
+        let iters = self.params.iterations.max(1);
+        for it in 0..iters {
+            self.iterate(alpha_tilde, it + 1 == iters);
+        }
+        // Stuck particles pulled or pushed harder than friction holds come loose; solve again
+        // with them free, so the rope they anchored follows within this substep.
+        for _ in 0..4 {
+            if !self.release_overloaded(h) {
+                break;
+            }
+            self.iterate(alpha_tilde, false);
+        }
+        // Kinetic friction against the table at position level: the tangential motion of this
+        // substep is reduced by mu times the normal push the table gave (a deceleration of
+        // mu·g for rope lying under its weight, whatever the substep). Motion friction stops
+        // entirely within the substep sticks the particle (static friction from then on),
+        // unless it came loose in this substep.
+        let rope = &mut self.rope;
         for i in 0..rope.x.len() {
             let push = self.table_push[i];
             if push <= 0.0 || rope.w[i] <= 0.0 {
@@ -492,19 +481,18 @@ impl World {
             let dx = rope.x[i] - rope.x_prev[i];
             let tang = V3::new(dx.x, dx.y, 0.0);
             let tl = tang.norm();
-            if tl <= 1e-15 {
-                continue;
-            }
-            let cut = if tl <= mu_table * push {
-                1.0
+            if tl <= mu_table * push && !self.loose[i] {
+                rope.x[i] -= tang;
+                self.stuck[i] = true;
             } else {
-                mu_table * push / tl
-            };
-            rope.x[i] -= tang * cut;
+                rope.x[i] -= tang * (mu_table * push / tl);
+            }
         }
         // Friction cancels displacement the length constraint asked for (an impact's push is
-        // large), so finish with one more whole-chain length solve, then keep rope above the
-        // table top (a correction of micrometres, with no new friction).
+        // large), so finish with whole-chain length solves (the particles that just stuck
+        // still free: rope pulled by its neighbours is not held back before its static test),
+        // then keep rope above the table top (a correction of micrometres, with no new
+        // friction).
         rope.solve_stretch_direct();
         rope.solve_stretch_direct();
         for i in 0..rope.x.len() {
@@ -518,9 +506,142 @@ impl World {
             }
         }
         rope.update_velocities(h);
+        for i in 0..rope.x.len() {
+            if self.stuck[i] {
+                rope.w[i] = rope.w_free;
+                rope.v[i] = V3::zeros();
+            }
+        }
         self.time += h;
         self.guard();
         self.slip_if_taut();
+    }
+
+    /// One Gauss–Seidel iteration: bending and stretch (each a direct whole-chain solve), rope
+    /// contact (with rope–rope friction on the `last` iteration), table contact.
+    fn iterate(&mut self, alpha_tilde: f64, last: bool) {
+        let spec = &self.rope.spec;
+        let d = spec.diameter;
+        let r = d / 2.0;
+        let mu_self = spec.friction_self;
+        let rope = &mut self.rope;
+        if alpha_tilde.is_finite() {
+            rope.solve_bend_direct(alpha_tilde);
+        }
+        for _ in 0..self.params.stretch_sweeps.max(1) {
+            rope.solve_stretch_direct();
+        }
+        for p in &self.grid.pairs {
+            if let Some((depth, normal, s, t)) =
+                project_pair(&mut rope.x, &rope.w, p, d, &mut rope.react, rope.w_free)
+                && last
+                && mu_self > 0.0
+            {
+                pair_friction(
+                    &mut rope.x,
+                    &rope.x_prev,
+                    &rope.w,
+                    p,
+                    depth,
+                    &normal,
+                    s,
+                    t,
+                    mu_self,
+                );
+            }
+        }
+        // Table.
+        for i in 0..rope.x.len() {
+            if rope.w[i] <= 0.0 {
+                continue;
+            }
+            let p = rope.x[i];
+            let inside = self.table.over(&p);
+            let thick = self.table.thickness;
+            if inside && p.z < r && p.z > -thick - r {
+                // Inside the slab (or its skin): leave by the face the particle came
+                // through at the start of the substep, never by a jump through the slab.
+                let q = rope.x_prev[i];
+                if q.z >= -0.5 * thick && self.table.over(&q) || q.z >= r * 0.5 {
+                    self.table_push[i] += r - p.z;
+                    rope.x[i].z = r;
+                } else if q.z <= -thick {
+                    rope.x[i].z = -thick - r;
+                } else {
+                    // Came in through a side: back out horizontally past that side.
+                    let t = &self.table;
+                    if q.x < t.min_x {
+                        rope.x[i].x = t.min_x - r;
+                    } else if q.x > t.max_x {
+                        rope.x[i].x = t.max_x + r;
+                    } else if q.y < t.min_y {
+                        rope.x[i].y = t.min_y - r;
+                    } else if q.y > t.max_y {
+                        rope.x[i].y = t.max_y + r;
+                    } else {
+                        rope.x[i].z = r;
+                    }
+                }
+            } else if !inside {
+                let q = self.table.closest(&p);
+                let diff = p - q;
+                let dist = diff.norm();
+                if dist < r && dist > 1e-12 {
+                    rope.x[i] = q + diff * (r / dist);
+                }
+            }
+        }
+    }
+
+    /// Coulomb's static friction cone for the particles stuck to the table. The load on each is
+    /// its weight, the bending force `−∂E/∂x` of the configuration (E = Σ |C_k|² / 2α: a force,
+    /// not this substep's displacement, so what holds does not depend on the substep), and the
+    /// impulses over h² of rope contact and of kinematic neighbours moving ([`Rope::react`]);
+    /// it splits into the table's normal load N and a tangential part F_t, and a particle with
+    /// N ≤ 0 (lifted) or |F_t| > μN comes loose. So does one that the rope pulls taut: a
+    /// segment to a neighbour that is not stuck (free, held or pinned) still more than 0.01 %
+    /// long after the solve — the rope is inextensible, so that pull is whatever it takes.
+    /// Returns whether any came loose.
+    fn release_overloaded(&mut self, h: f64) -> bool {
+        let rope = &mut self.rope;
+        let n = rope.x.len();
+        let mu = rope.spec.friction_table;
+        let weight = self.params.gravity / rope.w_free;
+        let l = rope.rest;
+        let ei = rope.spec.bending_stiffness;
+        let inv_alpha = ei / (l * l * l);
+        let c = |k: usize| {
+            if k == 0 || k + 1 >= n {
+                V3::zeros()
+            } else {
+                rope.x[k - 1] - rope.x[k] * 2.0 + rope.x[k + 1]
+            }
+        };
+        let stuck = &self.stuck;
+        let taut = |i: usize, j: usize| !stuck[j] && (rope.x[j] - rope.x[i]).norm() > l * 1.0001;
+        let inv_h2 = 1.0 / (h * h);
+        let mut loose = Vec::new();
+        for i in 0..n {
+            if !self.stuck[i] {
+                continue;
+            }
+            let lap = c(i.wrapping_sub(1)) - c(i) * 2.0 + c(i + 1);
+            let mut f = rope.react[i] * inv_h2 - lap * inv_alpha;
+            f.z -= weight;
+            let normal = -f.z;
+            let tangential = f.x.hypot(f.y);
+            let pulled = (i > 0 && taut(i, i - 1)) || (i + 1 < n && taut(i, i + 1));
+            if normal <= 0.0 || tangential > mu * normal || pulled {
+                loose.push(i);
+            }
+        }
+        for &i in &loose {
+            self.stats.releases += 1;
+            self.stuck[i] = false;
+            self.loose[i] = true;
+            rope.w[i] = rope.w_free;
+        }
+        !loose.is_empty()
     }
 
     /// A rope pulled taut (against the pinned end, or a knot pulled too hard) cannot stretch:
