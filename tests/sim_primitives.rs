@@ -195,3 +195,82 @@ fn an_overhand_knot_pulled_tight_stays_an_overhand_knot() {
         w.stats.max_penetration
     );
 }
+
+/// A bench rope (1 m, 1 cm, 80 g) laid in an S of 12 cm bends on a table, standing end free.
+fn bent_world() -> World {
+    let spec = RopeSpec::preset("bench").unwrap();
+    let r = spec.diameter / 2.0;
+    let table = Table::for_camera(&Camera::default(), 0.4);
+    let rad = 0.12;
+    let mut path = Vec::new();
+    // Two half turns of opposite sense, 0.377 m each, then straight on.
+    for i in 0..=100 {
+        let a = std::f64::consts::PI * i as f64 / 100.0;
+        path.push(P3::new(-0.2 + rad - rad * a.cos(), rad * a.sin(), r));
+    }
+    for i in 1..=100 {
+        let a = std::f64::consts::PI * i as f64 / 100.0;
+        path.push(P3::new(-0.2 + 3.0 * rad + rad * a.cos(), -rad * a.sin(), r));
+    }
+    path.push(P3::new(-0.2 + 4.0 * rad, 0.3, r));
+    let mut w = World::new(spec, &path, Some(100), table, false).unwrap();
+    let took = w.settle_for(10.0);
+    assert!(took < 10.0, "the rope comes to rest ({took} s)");
+    w
+}
+
+fn max_moved(a: &World, b: &World) -> f64 {
+    a.rope
+        .x
+        .iter()
+        .zip(&b.rope.x)
+        .map(|(p, q)| (p - q).norm())
+        .fold(0.0, f64::max)
+}
+
+#[test]
+fn a_bent_rope_at_rest_stays_put_whatever_the_substep() {
+    let rest = bent_world();
+    // Still an S: its ends well short of the rope's length apart.
+    let n = rest.rope.segments();
+    let span = (rest.rope.x[n] - rest.rope.x[0]).norm();
+    assert!(span < 0.8, "span {span}");
+    for max_substep in [0.002, 0.0002] {
+        let mut w = rest.clone();
+        w.params.max_substep = max_substep;
+        let t0 = w.time;
+        while w.time - t0 < 2.0 {
+            w.step(0.01);
+        }
+        let moved = max_moved(&w, &rest);
+        assert!(moved < 0.5e-3, "max_substep {max_substep}: moved {moved} m");
+    }
+}
+
+#[test]
+fn a_dropped_rope_lands_in_its_shape_and_stays_there() {
+    let rest = bent_world();
+    let d = rest.diameter();
+    // Lift the resting rope 1.5 diameters and let it fall.
+    let mut w = rest.clone();
+    for p in w.rope.x.iter_mut() {
+        p.z += 1.5 * d;
+    }
+    w.settle_for(5.0);
+    let landed = rest
+        .rope
+        .x
+        .iter()
+        .zip(&w.rope.x)
+        .map(|(p, q)| (p - q).xy().norm())
+        .fold(0.0, f64::max);
+    assert!(landed < 3.0e-3, "landed {landed} m from where it lay");
+    let before = w.clone();
+    let t0 = w.time;
+    while w.time - t0 < 2.0 {
+        w.step(0.01);
+    }
+    let crept = max_moved(&w, &before);
+    assert!(crept < 0.5e-3, "crept {crept} m");
+    assert_eq!(w.stats.pass_throughs, 0);
+}

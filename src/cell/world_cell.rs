@@ -45,11 +45,6 @@ impl Cell for WorldCell {
         let dt = motion.duration_s / steps as f64;
         for k in 1..=steps {
             let pose = unwrapped(&motion.pose_at(k as f64 / steps as f64), &w.gripper_pose());
-            // An open, empty gripper touches nothing: move it without making the physics
-            // substep through its motion (the rope's substep count would rise for nothing).
-            if w.gripper.held.is_empty() {
-                w.gripper.pose = pose;
-            }
             w.set_gripper_pose(pose);
             if dt > 0.0 {
                 w.step(dt);

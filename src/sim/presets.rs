@@ -2,8 +2,14 @@
 //! much softer rope, and the benchmark rope of issue 4.
 //!
 //! Bending stiffness is the rod's EI (N·m²). Braided ropes are far softer than a solid rod of the
-//! same diameter because the strands slide; the values here are in the range reported for
-//! braided nylon (10⁻⁴–10⁻³ N·m² at 6–12 mm), scaled roughly with d⁴ between the two nylons.
+//! same diameter because the strands slide, and they keep the shape they are laid in: the inner
+//! friction that lets the strands slide also holds them. An elastic rod with the small-bend
+//! stiffness reported for braided nylon (10⁻⁴–10⁻³ N·m² at 6–12 mm) springs open on the table:
+//! its bending force beats table friction along bends tighter than about (EI / μρg)^⅓, 13 cm for
+//! the 6 mm nylon at 2·10⁻⁴. The values here are a tenth of those (6 cm for that rope): the
+//! stiffness of the large, slow bends of rope handling. (Until the bending solve was made exact,
+//! its unconverged Gauss–Seidel sweeps softened the old, ten times larger values by about as
+//! much.) They scale roughly with d⁴ between the two nylons.
 
 use super::SimError;
 use serde::{Deserialize, Serialize};
@@ -54,15 +60,15 @@ impl RopeSpec {
         };
         Ok(match name {
             // 1/4 inch braided nylon, about 25 g/m.
-            "nylon-6mm" => base(name, 0.00635, 0.025, 2.0e-4, 0.35, [236, 232, 218]),
+            "nylon-6mm" => base(name, 0.00635, 0.025, 2.0e-5, 0.35, [236, 232, 218]),
             // 1/2 inch braided nylon, about 95 g/m.
-            "nylon-12mm" => base(name, 0.0127, 0.095, 3.0e-3, 0.35, [230, 224, 200]),
+            "nylon-12mm" => base(name, 0.0127, 0.095, 3.0e-4, 0.35, [230, 224, 200]),
             // A stiff polypropylene-jacketed cord: bends ~100x harder than the 6 mm nylon.
-            "stiff-8mm" => base(name, 0.008, 0.045, 3.0e-2, 0.25, [60, 110, 205]),
+            "stiff-8mm" => base(name, 0.008, 0.045, 3.0e-3, 0.25, [60, 110, 205]),
             // A limp cotton cord: ~40x softer than the 6 mm nylon and grippier.
-            "soft-5mm" => base(name, 0.005, 0.018, 5.0e-6, 0.6, [200, 60, 50]),
+            "soft-5mm" => base(name, 0.005, 0.018, 5.0e-7, 0.6, [200, 60, 50]),
             // The benchmark rope of issue 4: 1.0 m, 1 cm, 80 g.
-            "bench" => base(name, 0.01, 0.08, 1.0e-3, 0.4, [235, 225, 160]),
+            "bench" => base(name, 0.01, 0.08, 1.0e-4, 0.4, [235, 225, 160]),
             _ => {
                 return Err(SimError::UnknownPreset {
                     name: name.to_string(),

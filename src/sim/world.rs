@@ -382,8 +382,14 @@ impl World {
             + self.params.gravity * dt;
         let from = self.gripper.pose;
         let to = self.target;
+        // An open, empty hand touches nothing (the fingers do not collide with the rope), so
+        // only a hand holding rope sets the pace of the substeps.
         let lever = self.gripper.finger_width / 2.0;
-        let grip_move = (to.position - from.position).norm() + (to.yaw - from.yaw).abs() * lever;
+        let grip_move = if self.gripper.held.is_empty() {
+            0.0
+        } else {
+            (to.position - from.position).norm() + (to.yaw - from.yaw).abs() * lever
+        };
         let by_time = (dt / self.params.max_substep).ceil();
         let by_motion = ((vmax * dt + grip_move) / (0.25 * d)).ceil();
         let n = by_time.max(by_motion).clamp(1.0, 1.0e6) as usize;
@@ -481,11 +487,11 @@ impl World {
             let dx = rope.x[i] - rope.x_prev[i];
             let tang = V3::new(dx.x, dx.y, 0.0);
             let tl = tang.norm();
+            if tl > 1e-15 {
+                rope.x[i] -= tang * (mu_table * push / tl).min(1.0);
+            }
             if tl <= mu_table * push && !self.loose[i] {
-                rope.x[i] -= tang;
                 self.stuck[i] = true;
-            } else {
-                rope.x[i] -= tang * (mu_table * push / tl);
             }
         }
         // Friction cancels displacement the length constraint asked for (an impact's push is
@@ -505,6 +511,8 @@ impl World {
                 rope.x[i].z = r;
             }
         }
+        self.slip_if_taut();
+        let rope = &mut self.rope;
         rope.update_velocities(h);
         for i in 0..rope.x.len() {
             if self.stuck[i] {
@@ -514,7 +522,6 @@ impl World {
         }
         self.time += h;
         self.guard();
-        self.slip_if_taut();
     }
 
     /// One Gauss–Seidel iteration: bending and stretch (each a direct whole-chain solve), rope
@@ -611,7 +618,7 @@ impl World {
         let ei = rope.spec.bending_stiffness;
         let inv_alpha = ei / (l * l * l);
         let c = |k: usize| {
-            if k == 0 || k + 1 >= n {
+            if k == 0 || k >= n - 1 {
                 V3::zeros()
             } else {
                 rope.x[k - 1] - rope.x[k] * 2.0 + rope.x[k + 1]
@@ -645,10 +652,12 @@ impl World {
     }
 
     /// A rope pulled taut (against the pinned end, or a knot pulled too hard) cannot stretch:
-    /// it slips out of the fingers. Model that by opening the hand when any segment is more
-    /// than 1 % long with the hand closed; the arm's program then sees the rope dropped.
+    /// it slips out of the fingers. The solve leaves a feasible rope within micrometres of its
+    /// length, so a segment still 0.5 % long after it means the hand pulls the rope beyond
+    /// its reach: the held rope is let go (the hand stays closed, now empty; the arm's program
+    /// sees the rope dropped) and the length solved again, the rope now free at the hand.
     fn slip_if_taut(&mut self) {
-        if !self.gripper.closed {
+        if !self.gripper.closed || self.gripper.held.is_empty() {
             return;
         }
         let l = self.rope.rest;
@@ -656,11 +665,13 @@ impl World {
             .rope
             .x
             .windows(2)
-            .any(|e| (e[1] - e[0]).norm() > 1.01 * l);
+            .any(|e| (e[1] - e[0]).norm() > 1.005 * l);
         if taut {
             self.stats.slips += 1;
             self.open_gripper();
             self.gripper.closed = true;
+            self.rope.solve_stretch_direct();
+            self.rope.solve_stretch_direct();
         }
     }
 
