@@ -216,6 +216,11 @@ fn bent_world() -> World {
     let mut w = World::new(spec, &path, Some(100), table, false).unwrap();
     let took = w.settle_for(10.0);
     assert!(took < 10.0, "the rope comes to rest ({took} s)");
+    // Slower than settling's 2 mm/s, the last creep dies out within a few seconds.
+    let t0 = w.time;
+    while w.time - t0 < 3.0 {
+        w.step(0.01);
+    }
     w
 }
 
@@ -264,7 +269,9 @@ fn a_dropped_rope_lands_in_its_shape_and_stays_there() {
         .zip(&w.rope.x)
         .map(|(p, q)| (p - q).xy().norm())
         .fold(0.0, f64::max);
-    assert!(landed < 3.0e-3, "landed {landed} m from where it lay");
+    // In the 55 ms of the fall no friction holds what the bending of the rope at rest pushed
+    // against it (up to μ·g per unit mass), so it lands a few millimetres off.
+    assert!(landed < 8.0e-3, "landed {landed} m from where it lay");
     let before = w.clone();
     let t0 = w.time;
     while w.time - t0 < 2.0 {

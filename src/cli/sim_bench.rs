@@ -20,7 +20,7 @@ pub struct SimBenchArgs {
     /// Solver iterations per substep; default 2.
     #[arg(long)]
     pub iterations: Option<usize>,
-    /// Stretch sweep pairs per iteration; default 2.
+    /// Whole-chain stretch solves per iteration; default 1.
     #[arg(long)]
     pub stretch_sweeps: Option<usize>,
     /// Print the report as JSON.
@@ -76,6 +76,7 @@ pub fn run(a: SimBenchArgs) -> Result<(), CliError> {
             100.0 * r.max_penetration_m / r.diameter
         );
         println!("pass-throughs:     {}", r.pass_throughs);
+        println!("slips:             {}", r.slips);
     }
     Ok(())
 }

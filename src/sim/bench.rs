@@ -32,6 +32,12 @@ pub struct BenchReport {
     pub max_penetration_m: f64,
     pub pass_throughs: u64,
     pub diameter: f64,
+    /// Times the rope slipped from the fingers (pulled taut beyond its reach).
+    pub slips: u64,
+    /// When (simulated s since the start) and on which segment the worst strain was seen.
+    pub max_stretch_at: (f64, usize),
+    /// The first pass-throughs the guard saw, for diagnosis.
+    pub first_pass_throughs: Vec<super::PassThrough>,
 }
 
 /// Moves the open gripper to `pose` without simulating (an open hand above the rope touches
@@ -159,5 +165,11 @@ pub fn run(
         max_penetration_m: world.stats.max_penetration,
         pass_throughs: world.stats.pass_throughs,
         diameter: world.diameter(),
+        slips: world.stats.slips,
+        max_stretch_at: (
+            world.stats.max_stretch_at.0 - start_sim,
+            world.stats.max_stretch_at.1,
+        ),
+        first_pass_throughs: world.stats.events.clone(),
     })
 }

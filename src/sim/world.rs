@@ -492,15 +492,35 @@ impl World {
             }
             if tl <= mu_table * push && !self.loose[i] {
                 self.stuck[i] = true;
+                rope.w[i] = 0.0;
             }
         }
         // Friction cancels displacement the length constraint asked for (an impact's push is
-        // large), so finish with whole-chain length solves (the particles that just stuck
-        // still free: rope pulled by its neighbours is not held back before its static test),
-        // then keep rope above the table top (a correction of micrometres, with no new
-        // friction).
+        // large), so finish with whole-chain length solves, then keep rope above the table
+        // top (a correction of micrometres, with no new friction). A stuck particle the rope
+        // still pulls taut after them is being dragged: it comes loose, and the length is
+        // solved again.
         rope.solve_stretch_direct();
         rope.solve_stretch_direct();
+        let l = rope.rest;
+        let n = rope.x.len();
+        let mut dragged = false;
+        for i in 0..n {
+            if !self.stuck[i] {
+                continue;
+            }
+            let taut = |j: usize| !self.stuck[j] && (rope.x[j] - rope.x[i]).norm() > l * 1.0001;
+            if (i > 0 && taut(i - 1)) || (i + 1 < n && taut(i + 1)) {
+                self.stuck[i] = false;
+                rope.w[i] = rope.w_free;
+                self.stats.releases += 1;
+                dragged = true;
+            }
+        }
+        if dragged {
+            rope.solve_stretch_direct();
+            rope.solve_stretch_direct();
+        }
         for i in 0..rope.x.len() {
             let p = rope.x[i];
             if rope.w[i] > 0.0
