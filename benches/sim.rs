@@ -9,7 +9,7 @@ fn carried_world() -> World {
     let opts = StartOptions {
         segments: Some(100),
         edge: Some(Edge::Bottom),
-        table_margin: Some(0.4),
+        table_margin: Some(1.0),
         ..StartOptions::default()
     };
     let mut w = World::random_start(RopeSpec::preset("bench").unwrap(), 1, &opts).unwrap();

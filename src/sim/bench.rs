@@ -3,12 +3,14 @@
 //! lift it 10 cm, carry it 30 cm over the rope, lower it and drop it.
 //!
 //! The scene is kept to what an arm over a table can do. The rope lies wholly on a table that
-//! reaches 40 cm beyond the camera's view on every side, its standing end pinned on the table
-//! just below the view (the cell's usual table ends 2.5 cm below the view and the standing end
-//! runs off it: there, carries dragged slack over that edge, the rope slid off under its own
-//! weight and hung from the pin, and later "grasps" reached under the table top for rope below
-//! it, pulling rope through the slab). Only rope lying on the table top inside the view is
-//! grasped, and goals stay within the rope's reach from the pin.
+//! reaches 1 m beyond the camera's view on every side, its standing end pinned on the table just
+//! below the view, so no edge is within the rope's reach of the pin. (On the cell's usual table,
+//! which ends 2.5 cm below the view with the standing end running off it, carries dragged slack
+//! over that edge, the rope slid off under its own weight and hung from the pin, and later
+//! "grasps" reached under the table top for rope below it, pulling rope through the slab; a
+//! table 40 cm beyond the view still lost the rope over its edge after a few hundred carries.)
+//! Only rope lying on the table top inside the view is grasped, and goals stay within the
+//! rope's reach from the pin.
 
 use super::{GripperPose, RopeSpec, SimError, SimParams, StartOptions, World};
 use rand::{Rng, SeedableRng};
@@ -59,12 +61,21 @@ pub fn random_carry(world: &mut World, rng: &mut ChaCha8Rng) -> bool {
     // Not too near the pinned standing end.
     let first = ((0.15 / l).ceil() as usize).min(n - 1);
     let x = world.rope.x.clone();
-    // A point lying on the table inside the camera's view (what vision could pick).
+    // A point lying on the table inside the camera's view (what vision could pick) that the
+    // rope lets the hand lift 10 cm: within (most of) the rope's length to it from the pin.
     let view = super::Table::for_camera(&crate::camera::Camera::default(), -0.04);
-    let on_table = |p: &nalgebra::Vector3<f64>| view.over(p) && p.z > 0.0 && p.z < 2.0 * d;
+    let anchor = world.anchor.unwrap_or(x[0]);
+    let liftable = |k: usize| {
+        let p = x[k];
+        let lifted = p + nalgebra::Vector3::new(0.0, 0.0, 0.10);
+        view.over(&p)
+            && p.z > 0.0
+            && p.z < 2.0 * d
+            && (lifted - anchor).norm() < 0.85 * k as f64 * l
+    };
     let Some(k) = (0..50)
         .map(|_| rng.random_range(first..=n))
-        .find(|&k| on_table(&x[k]))
+        .find(|&k| liftable(k))
     else {
         // No rope on the table in view: nothing to grasp; let time pass.
         world.settle_for(0.1);
@@ -95,7 +106,6 @@ pub fn random_carry(world: &mut World, rng: &mut ChaCha8Rng) -> bool {
         rng.random_range(-3.0..3.0)
     };
     let reach = k as f64 * l * 0.85;
-    let anchor = world.anchor.unwrap_or(x[0]);
     let mut goal = None;
     for attempt in 0..40 {
         let dist = if attempt < 30 { 0.30 } else { 0.15 };
@@ -137,7 +147,7 @@ pub fn run(
     let opts = StartOptions {
         segments: Some(segments),
         edge: Some(super::Edge::Bottom),
-        table_margin: Some(0.4),
+        table_margin: Some(1.0),
         ..StartOptions::default()
     };
     let mut world = World::random_start(spec, seed, &opts)?;
