@@ -88,8 +88,9 @@ fn figure3_runs_on_a_figure2_rope_and_crosses_the_free_end_over_the_base() {
         "{codes:?}"
     );
     // The crossing survives the rest of the fragment. (Carrying the standing part over the free
-    // end does not yet add its crossing: pulled against the pinned standing end, the rope slips
-    // from the fingers — see the simulated-cell issue.)
+    // end does not add its crossing: the standing part lies straight from the pin to the grasp,
+    // 0.20 m of rope for 0.20 m, and the move takes the hand 0.22 m from the pin — beyond the
+    // rope's reach, so the rope slips from the fingers, as a real one would.)
     let fin = out.final_gauss_code.unwrap();
     assert!(fin.split(' ').count() >= 2, "final {fin}");
 }

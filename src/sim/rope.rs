@@ -293,9 +293,8 @@ impl Rope {
             }
             b[r] = z;
         }
-        for r in 0..m {
+        for (r, &dl) in b.iter().enumerate().take(m) {
             let k = r + 1;
-            let dl = b[r];
             self.bend_lambda[k] += dl;
             self.x[k - 1] += dl * w[k - 1];
             self.x[k] -= dl * (2.0 * w[k]);
