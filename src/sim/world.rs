@@ -2,10 +2,13 @@
 //!
 //! [`World::step`] advances by `dt` in substeps of at most `max_substep` seconds, and more when
 //! anything moves fast: no particle (and no held point) moves more than a quarter diameter in a
-//! substep. Each substep: predict (gravity, damping), place held and pinned particles, gather
-//! contact candidates from the grid, then a few Gauss–Seidel iterations of stretch, bending,
-//! rope contact and table contact, then Coulomb friction (table and rope), velocities, and the
-//! guard that counts any segment that passed through another.
+//! substep. Each substep: predict (gravity, damping), place held and pinned particles and hold
+//! the ones stuck to the table by static friction, gather contact candidates from the grid, then
+//! a few Gauss–Seidel iterations of bending and stretch (each a direct whole-chain solve), rope
+//! contact and table contact; stuck particles whose load leaves the friction cone come loose
+//! (and the rope is solved again), kinetic friction slows the sliding ones and sticks those it
+//! stops; a rope pulled beyond its reach slips from the fingers; velocities, and the guard that
+//! counts any segment that passed through another.
 
 use super::contact::{Grid, V3, crossing_side, pair_friction, project_pair, segment_distance};
 use super::gripper::{Gripper, GripperPose};
