@@ -44,6 +44,50 @@ pub fn unit(a: f64) -> V2 {
     V2::new(a.cos(), a.sin())
 }
 
+/// `x.floor()` as an integer, without a call: the default x86-64 target has no rounding
+/// instruction, so `f64::floor` is a library routine, and vision floors every sample.
+/// Values beyond the i64 range saturate, as `as` does.
+#[inline]
+pub fn floor_i64(x: f64) -> i64 {
+    let t = x as i64;
+    if (t as f64) > x { t - 1 } else { t }
+}
+
+/// Pairs of pieces `(i, j)`, `j ≥ i + 2`, of the polyline `pts` (piece `i` joins points `i` and
+/// `i+1`) that share a cell of a uniform grid of `cell`-sized squares: every pair that can
+/// intersect, sorted and each once. A sort instead of a hash map: this runs on every knot graph
+/// and every traced image.
+pub fn nearby_piece_pairs(pts: &[P2], cell: f64) -> Vec<(usize, usize)> {
+    if pts.len() < 4 {
+        return Vec::new();
+    }
+    let key = |p: &P2| (floor_i64(p.x / cell), floor_i64(p.y / cell));
+    let mut cells: Vec<(i64, i64, usize)> = Vec::with_capacity(2 * pts.len());
+    for (i, w) in pts.windows(2).enumerate() {
+        let (a, b) = (key(&w[0]), key(&w[1]));
+        for x in a.0.min(b.0)..=a.0.max(b.0) {
+            for y in a.1.min(b.1)..=a.1.max(b.1) {
+                cells.push((x, y, i));
+            }
+        }
+    }
+    cells.sort_unstable();
+    let mut pairs = Vec::new();
+    for run in cells.chunk_by(|a, b| (a.0, a.1) == (b.0, b.1)) {
+        for (k, a) in run.iter().enumerate() {
+            for b in &run[k + 1..] {
+                let (i, j) = (a.2.min(b.2), a.2.max(b.2));
+                if j >= i + 2 {
+                    pairs.push((i, j));
+                }
+            }
+        }
+    }
+    pairs.sort_unstable();
+    pairs.dedup();
+    pairs
+}
+
 /// Where two closed plane segments `p0p1` and `q0q1` properly intersect, as parameters
 /// `(s, t)` in [0, 1] along each. Collinear overlaps and parallel pieces return `None`: a
 /// crossing of a rope is a transversal meeting, and touching end-to-end is handled by callers
@@ -96,7 +140,36 @@ mod tests {
         assert!(segment_intersection(&a, &b, &P2::new(0.5, 0.0), &P2::new(2.0, 0.0)).is_none());
     }
 
+    #[test]
+    fn floor_i64_is_floor_at_integers_and_below_zero() {
+        for x in [0.0, -0.0, 1.0, -1.0, 2.5, -2.5, -1e-12, 639.999, -0.5] {
+            assert_eq!(floor_i64(x), x.floor() as i64, "{x}");
+        }
+    }
+
     proptest! {
+        #[test]
+        fn nearby_pairs_contain_every_intersecting_pair(
+            raw in proptest::collection::vec((0.0f64..50.0, 0.0f64..50.0), 4..40),
+            cell in 0.5f64..20.0,
+        ) {
+            let pts: Vec<P2> = raw.iter().map(|&(x, y)| P2::new(x, y)).collect();
+            let pairs = nearby_piece_pairs(&pts, cell);
+            for i in 0..pts.len() - 1 {
+                for j in i + 2..pts.len() - 1 {
+                    if segment_intersection(&pts[i], &pts[i + 1], &pts[j], &pts[j + 1]).is_some() {
+                        prop_assert!(pairs.binary_search(&(i, j)).is_ok(), "{i} {j}");
+                    }
+                }
+            }
+            prop_assert!(pairs.windows(2).all(|w| w[0] < w[1]));
+        }
+
+        #[test]
+        fn floor_i64_matches_floor(x in -1e12f64..1e12) {
+            prop_assert_eq!(floor_i64(x), x.floor() as i64);
+        }
+
         #[test]
         fn wrapped_angles_stay_in_range_and_keep_direction(a in -100.0f64..100.0) {
             let w = wrap_angle(a);

@@ -11,7 +11,6 @@
 
 use crate::geometry::{P2, P3, Polyline, V2, cross2, segment_intersection, top};
 use serde::Serialize;
-use std::collections::HashMap;
 use std::fmt;
 
 /// One end of a segment: a rope end or a crossing (by id, 1-based).
@@ -377,41 +376,17 @@ fn find_crossings(line: &Polyline) -> Vec<RawCrossing> {
     // Grid cell: about twice the mean piece length, at most ~4n cells per side.
     let mean_piece = line.length() / (n - 1) as f64;
     let cell = (2.0 * mean_piece).max(extent / 4096.0).max(1e-12);
-    let key = |p: &P2| {
-        (
-            ((p.x - lo.x) / cell).floor() as i64,
-            ((p.y - lo.y) / cell).floor() as i64,
-        )
-    };
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for i in 0..n - 1 {
-        let (a, b) = (key(&flat[i]), key(&flat[i + 1]));
-        for cx in a.0.min(b.0)..=a.0.max(b.0) {
-            for cy in a.1.min(b.1)..=a.1.max(b.1) {
-                grid.entry((cx, cy)).or_default().push(i);
-            }
-        }
-    }
+    // Grid keys from the lower corner, so cells do not depend on where the rope lies.
+    let shifted: Vec<P2> = flat.iter().map(|p| P2::from(p - lo)).collect();
     let last_piece = n - 2;
     let mut found: Vec<(usize, usize, f64, f64)> = Vec::new();
-    let mut seen = std::collections::HashSet::new();
-    for pieces in grid.values() {
-        for (ai, &i) in pieces.iter().enumerate() {
-            for &j in &pieces[ai + 1..] {
-                let (i, j) = if i < j { (i, j) } else { (j, i) };
-                if j <= i + 1 || !seen.insert((i, j)) {
-                    continue;
-                }
-                if let Some((s, t)) =
-                    segment_intersection(&flat[i], &flat[i + 1], &flat[j], &flat[j + 1])
-                {
-                    // Half-open pieces: a crossing at a shared vertex belongs to the later piece.
-                    let s_ok = s < 1.0 || i == last_piece;
-                    let t_ok = t < 1.0 || j == last_piece;
-                    if s_ok && t_ok {
-                        found.push((i, j, s, t));
-                    }
-                }
+    for (i, j) in crate::geometry::nearby_piece_pairs(&shifted, cell) {
+        if let Some((s, t)) = segment_intersection(&flat[i], &flat[i + 1], &flat[j], &flat[j + 1]) {
+            // Half-open pieces: a crossing at a shared vertex belongs to the later piece.
+            let s_ok = s < 1.0 || i == last_piece;
+            let t_ok = t < 1.0 || j == last_piece;
+            if s_ok && t_ok {
+                found.push((i, j, s, t));
             }
         }
     }

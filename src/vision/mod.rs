@@ -281,34 +281,12 @@ fn self_intersections(path: &[P2]) -> Vec<(usize, usize, P2)> {
     if n < 4 {
         return out;
     }
-    let cell = 6.0;
-    let key = |p: &P2| ((p.x / cell).floor() as i64, (p.y / cell).floor() as i64);
-    let mut grid: std::collections::HashMap<(i64, i64), Vec<usize>> = Default::default();
-    for i in 0..n - 1 {
-        let (a, b) = (key(&path[i]), key(&path[i + 1]));
-        for x in a.0.min(b.0)..=a.0.max(b.0) {
-            for y in a.1.min(b.1)..=a.1.max(b.1) {
-                grid.entry((x, y)).or_default().push(i);
-            }
-        }
-    }
-    let mut seen = std::collections::HashSet::new();
-    for segs in grid.values() {
-        for (k, &i) in segs.iter().enumerate() {
-            for &j in &segs[k + 1..] {
-                let (i, j) = (i.min(j), i.max(j));
-                if j < i + 2 || !seen.insert((i, j)) {
-                    continue;
-                }
-                if let Some((t, _)) = crate::geometry::segment_intersection(
-                    &path[i],
-                    &path[i + 1],
-                    &path[j],
-                    &path[j + 1],
-                ) {
-                    out.push((i, j, path[i] + (path[i + 1] - path[i]) * t));
-                }
-            }
+    let pairs = crate::geometry::nearby_piece_pairs(path, 6.0);
+    for (i, j) in pairs {
+        if let Some((t, _)) =
+            crate::geometry::segment_intersection(&path[i], &path[i + 1], &path[j], &path[j + 1])
+        {
+            out.push((i, j, path[i] + (path[i + 1] - path[i]) * t));
         }
     }
     out.sort_by_key(|c| (c.0, c.1));

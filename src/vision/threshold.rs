@@ -137,8 +137,11 @@ impl Channel {
     /// Bilinear value at a sub-pixel position (pixel centres at integer coordinates).
     #[inline]
     pub fn sample(&self, p: P2) -> f32 {
-        let (fx, fy) = (p.x.floor(), p.y.floor());
-        let (x, y) = (fx as i64, fy as i64);
+        let (x, y) = (
+            crate::geometry::floor_i64(p.x),
+            crate::geometry::floor_i64(p.y),
+        );
+        let (fx, fy) = (x as f64, y as f64);
         let (tx, ty) = ((p.x - fx) as f32, (p.y - fy) as f32);
         if x >= 0 && y >= 0 && x + 1 < self.width as i64 && y + 1 < self.height as i64 {
             let i = y as usize * self.width + x as usize;

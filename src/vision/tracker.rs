@@ -136,8 +136,8 @@ impl<'a> Tracker<'a> {
 
     fn visit_cell(&self, p: P2) -> Option<(i64, i64)> {
         let (cx, cy) = (
-            (p.x / VISIT_CELL).floor() as i64,
-            (p.y / VISIT_CELL).floor() as i64,
+            crate::geometry::floor_i64(p.x / VISIT_CELL),
+            crate::geometry::floor_i64(p.y / VISIT_CELL),
         );
         let h = (self.visits.len() / self.visits_w) as i64;
         (cx >= 0 && cy >= 0 && cx < self.visits_w as i64 && cy < h).then_some((cx, cy))
@@ -1008,18 +1008,26 @@ fn hermite(path: &mut Vec<P2>, a: P2, da: V2, b: P2, db: V2) {
 /// widths of arc, so such a loop is a tracking wobble, not a crossing.
 fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
     let mut out: Vec<P2> = Vec::with_capacity(path.len());
-    for p in path {
+    // Arc length up to each point of `out`, kept alongside (no square roots in the search).
+    let mut arc: Vec<f64> = Vec::with_capacity(path.len());
+    let push = |out: &mut Vec<P2>, arc: &mut Vec<f64>, p: P2| {
+        let a = match (out.last(), arc.last()) {
+            (Some(q), Some(s)) => s + (p - q).norm(),
+            _ => 0.0,
+        };
         out.push(p);
+        arc.push(a);
+    };
+    for p in path {
+        push(&mut out, &mut arc, p);
         let n = out.len();
         if n < 4 {
             continue;
         }
         let (a, b) = (out[n - 2], out[n - 1]);
-        let mut acc = 0.0;
         let mut k = n - 2;
         while k >= 2 {
-            acc += (out[k] - out[k - 1]).norm();
-            if acc > max_len {
+            if arc[n - 2] - arc[k - 1] > max_len {
                 break;
             }
             let (c, d) = (out[k - 2], out[k - 1]);
@@ -1028,15 +1036,12 @@ fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
                 || c.x.min(d.x) > a.x.max(b.x)
                 || c.y.max(d.y) < a.y.min(b.y)
                 || c.y.min(d.y) > a.y.max(b.y);
-            if apart {
-                k -= 1;
-                continue;
-            }
-            if let Some((_, t)) = crate::geometry::segment_intersection(&c, &d, &a, &b) {
+            if !apart && let Some((_, t)) = crate::geometry::segment_intersection(&c, &d, &a, &b) {
                 let q = a + (b - a) * t;
                 out.truncate(k - 1);
-                out.push(q);
-                out.push(b);
+                arc.truncate(k - 1);
+                push(&mut out, &mut arc, q);
+                push(&mut out, &mut arc, b);
                 break;
             }
             k -= 1;
