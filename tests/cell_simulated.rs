@@ -117,3 +117,32 @@ fn vision_is_told_where_the_standing_end_leaves_the_image() {
         );
     }
 }
+
+#[test]
+fn a_previewed_create_first_moves_the_empty_hand_out_of_view() {
+    let mut c = cell(1);
+    let p = parse("create\ngrasp 0 .9\ndrop\ncreate\n", "t").unwrap();
+    let cmds: Vec<_> = p.commands().copied().collect();
+    c.execute(&cmds[0]).unwrap();
+    c.preview(&cmds[1]).unwrap();
+    c.preview(&cmds[2]).unwrap();
+    let pv = c.preview(&cmds[3]).unwrap();
+    assert!(
+        pv.steps
+            .iter()
+            .any(|s| s.contains("out of the camera's view")),
+        "{:?}",
+        pv.steps
+    );
+    assert_eq!(
+        pv.steps.last().map(String::as_str),
+        Some("take an image and rebuild the knot graph")
+    );
+    // The hand's path ends outside the image.
+    let end = pv.tool_path_px.last().copied();
+    let (w, h) = (c.camera().width as f64, c.camera().height as f64);
+    assert!(
+        end.is_none_or(|e| e.x < 0.0 || e.y < 0.0 || e.x > w || e.y > h),
+        "{end:?}"
+    );
+}

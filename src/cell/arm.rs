@@ -491,12 +491,8 @@ impl Workcell for ArmWorkcell {
     }
 
     fn preview(&mut self, command: &Command) -> Result<Preview, CellError> {
-        if *command == Command::Create {
-            return Ok(Preview {
-                steps: vec!["take an image and rebuild the knot graph".into()],
-                ..Preview::default()
-            });
-        }
+        // A `create` is planned like any command: the empty hand leaves the camera's view
+        // first, and the previews after it start from there.
         let (held0, state0, mut chain) =
             self.preview_chain
                 .take()
@@ -523,6 +519,10 @@ impl Workcell for ArmWorkcell {
             ghost_rope_px: ghost,
             ..Preview::default()
         };
+        if *command == Command::Create {
+            pv.steps
+                .push("take an image and rebuild the knot graph".into());
+        }
         match bound {
             Bound::Grasp(r) => pv.goal_px = px(&top(&r.point)),
             Bound::Move(m) => {
