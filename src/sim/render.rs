@@ -177,25 +177,32 @@ fn gradient_factor(o: &RenderOptions, w: usize, h: usize, u: usize, v: usize) ->
     ((1.0 + g * along) * (1.0 - 0.5 * g * r2)).max(0.05)
 }
 
+/// The 3×3 binomial blur at (u, v) of the image `at(x, y)` gives, edges clamped.
+#[inline]
+fn blur3(
+    w: usize,
+    h: usize,
+    u: usize,
+    v: usize,
+    at: impl Fn(usize, usize) -> [f32; 3],
+) -> [f32; 3] {
+    let (u0, u2) = (u.saturating_sub(1), (u + 1).min(w - 1));
+    let (v0, v2) = (v.saturating_sub(1), (v + 1).min(h - 1));
+    let mix = |a: [f32; 3], b: [f32; 3], c: [f32; 3]| {
+        [
+            0.25 * a[0] + 0.5 * b[0] + 0.25 * c[0],
+            0.25 * a[1] + 0.5 * b[1] + 0.25 * c[1],
+            0.25 * a[2] + 0.5 * b[2] + 0.25 * c[2],
+        ]
+    };
+    let row = |y: usize| mix(at(u0, y), at(u, y), at(u2, y));
+    mix(row(v0), row(v), row(v2))
+}
+
 /// The 3×3 binomial blur of `img` at (u, v), edges clamped.
 #[inline]
 fn blur_at(img: &[[f32; 3]], w: usize, h: usize, u: usize, v: usize) -> [f32; 3] {
-    let (u0, u2) = (u.saturating_sub(1), (u + 1).min(w - 1));
-    let (v0, v2) = (v.saturating_sub(1), (v + 1).min(h - 1));
-    let row = |y: usize| {
-        let (l, c, r) = (img[y * w + u0], img[y * w + u], img[y * w + u2]);
-        [
-            0.25 * l[0] + 0.5 * c[0] + 0.25 * r[0],
-            0.25 * l[1] + 0.5 * c[1] + 0.25 * r[1],
-            0.25 * l[2] + 0.5 * c[2] + 0.25 * r[2],
-        ]
-    };
-    let (t, c, b) = (row(v0), row(v), row(v2));
-    [
-        0.25 * t[0] + 0.5 * c[0] + 0.25 * b[0],
-        0.25 * t[1] + 0.5 * c[1] + 0.25 * b[1],
-        0.25 * t[2] + 0.5 * c[2] + 0.25 * b[2],
-    ]
+    blur3(w, h, u, v, |x, y| img[y * w + x])
 }
 
 /// [`blur_at`] for a pixel of a busy tile: its neighbours come from `img` where their tile is
@@ -210,30 +217,14 @@ fn blur_busy(
     u: usize,
     v: usize,
 ) -> [f32; 3] {
-    let (u0, u2) = (u.saturating_sub(1), (u + 1).min(w - 1));
-    let (v0, v2) = (v.saturating_sub(1), (v + 1).min(h - 1));
-    let at = |x: usize, y: usize| {
+    blur3(w, h, u, v, |x, y| {
         let i = y * w + x;
         if zb.busy[(y / TILE) * zb.tw + x / TILE] {
             img[i]
         } else {
             bg[i]
         }
-    };
-    let row = |y: usize| {
-        let (l, c, r) = (at(u0, y), at(u, y), at(u2, y));
-        [
-            0.25 * l[0] + 0.5 * c[0] + 0.25 * r[0],
-            0.25 * l[1] + 0.5 * c[1] + 0.25 * r[1],
-            0.25 * l[2] + 0.5 * c[2] + 0.25 * r[2],
-        ]
-    };
-    let (t, c, b) = (row(v0), row(v), row(v2));
-    [
-        0.25 * t[0] + 0.5 * c[0] + 0.25 * b[0],
-        0.25 * t[1] + 0.5 * c[1] + 0.25 * b[1],
-        0.25 * t[2] + 0.5 * c[2] + 0.25 * b[2],
-    ]
+    })
 }
 
 /// Sensor noise added and rounded to 8 bits (round half up of the clamped value, the same as
