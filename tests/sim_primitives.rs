@@ -210,7 +210,7 @@ fn bent_world() -> World {
     }
     for i in 1..=100 {
         let a = std::f64::consts::PI * i as f64 / 100.0;
-        path.push(P3::new(-0.2 + 3.0 * rad + rad * a.cos(), -rad * a.sin(), r));
+        path.push(P3::new(-0.2 + 3.0 * rad - rad * a.cos(), -rad * a.sin(), r));
     }
     path.push(P3::new(-0.2 + 4.0 * rad, 0.3, r));
     let mut w = World::new(spec, &path, Some(100), table, false).unwrap();

@@ -36,8 +36,13 @@ pub struct BenchReport {
     pub diameter: f64,
     /// Times the rope slipped from the fingers (pulled taut beyond its reach).
     pub slips: u64,
+    /// Of the slips, how many were rope jammed against itself near the hand.
+    pub jams: u64,
     /// When (simulated s since the start) and on which segment the worst strain was seen.
     pub max_stretch_at: (f64, usize),
+    /// When (simulated s since the start) and where the worst penetration was seen: two
+    /// segments, or a particle and `null` for rope pressed into the table.
+    pub max_penetration_at: (f64, usize, Option<usize>),
     /// The first pass-throughs the guard saw, for diagnosis.
     pub first_pass_throughs: Vec<super::PassThrough>,
 }
@@ -176,10 +181,15 @@ pub fn run(
         pass_throughs: world.stats.pass_throughs,
         diameter: world.diameter(),
         slips: world.stats.slips,
+        jams: world.stats.jams,
         max_stretch_at: (
             world.stats.max_stretch_at.0 - start_sim,
             world.stats.max_stretch_at.1,
         ),
+        max_penetration_at: {
+            let (t, a, b) = world.stats.max_penetration_at;
+            (t - start_sim, a, (b != usize::MAX).then_some(b))
+        },
         first_pass_throughs: world.stats.events.clone(),
     })
 }

@@ -127,10 +127,15 @@ pub struct SimStats {
     pub pass_throughs: u64,
     /// Times the rope was pulled taut enough to slip out of the closed gripper.
     pub slips: u64,
+    /// Of those, the times it was rope jammed against itself (see `slip_if_taut`).
+    pub jams: u64,
     /// Times a particle stuck to the table by static friction came loose.
     pub releases: u64,
     /// When and on which segment the worst strain was seen.
     pub max_stretch_at: (f64, usize),
+    /// When and where the worst penetration was seen: the two segments of a rope–rope overlap,
+    /// or a particle and `usize::MAX` for rope sunk into the table.
+    pub max_penetration_at: (f64, usize, usize),
     /// The first few pass-throughs, for diagnosis.
     pub events: Vec<PassThrough>,
 }
@@ -524,17 +529,11 @@ impl World {
             rope.solve_stretch_direct();
             rope.solve_stretch_direct();
         }
-        for i in 0..rope.x.len() {
-            let p = rope.x[i];
-            if rope.w[i] > 0.0
-                && p.z < r
-                && p.z > -0.5 * self.table.thickness
-                && self.table.over(&p)
-            {
-                rope.x[i].z = r;
-            }
+        self.lift_onto_table();
+        self.finish_contacts();
+        if self.slip_if_taut() {
+            self.finish_contacts();
         }
-        self.slip_if_taut();
         let rope = &mut self.rope;
         rope.update_velocities(h);
         for i in 0..rope.x.len() {
@@ -550,10 +549,7 @@ impl World {
     /// One Gauss–Seidel iteration: bending and stretch (each a direct whole-chain solve), rope
     /// contact (with rope–rope friction on the `last` iteration), table contact.
     fn iterate(&mut self, alpha_tilde: f64, last: bool) {
-        let spec = &self.rope.spec;
-        let d = spec.diameter;
-        let r = d / 2.0;
-        let mu_self = spec.friction_self;
+        let mu_self = self.rope.spec.friction_self;
         let rope = &mut self.rope;
         if alpha_tilde.is_finite() {
             rope.solve_bend_direct(alpha_tilde);
@@ -561,11 +557,20 @@ impl World {
         for _ in 0..self.params.stretch_sweeps.max(1) {
             rope.solve_stretch_direct();
         }
+        self.project_contacts(last && mu_self > 0.0);
+        self.project_table();
+    }
+
+    /// One Gauss–Seidel pass over the rope–rope contact candidates (with rope–rope friction
+    /// when `friction`).
+    fn project_contacts(&mut self, friction: bool) {
+        let d = self.rope.spec.diameter;
+        let mu_self = self.rope.spec.friction_self;
+        let rope = &mut self.rope;
         for p in &self.grid.pairs {
             if let Some((depth, normal, s, t)) =
                 project_pair(&mut rope.x, &rope.w, p, d, &mut rope.react, rope.w_free)
-                && last
-                && mu_self > 0.0
+                && friction
             {
                 pair_friction(
                     &mut rope.x,
@@ -580,7 +585,12 @@ impl World {
                 );
             }
         }
-        // Table.
+    }
+
+    /// Table contact: rope inside the slab leaves by the face it came through.
+    fn project_table(&mut self) {
+        let r = self.rope.spec.diameter / 2.0;
+        let rope = &mut self.rope;
         for i in 0..rope.x.len() {
             if rope.w[i] <= 0.0 {
                 continue;
@@ -679,9 +689,15 @@ impl World {
     /// length, so a segment still 0.5 % long after it means the hand pulls the rope beyond
     /// its reach: the held rope is let go (the hand stays closed, now empty; the arm's program
     /// sees the rope dropped) and the length solved again, the rope now free at the hand.
-    fn slip_if_taut(&mut self) {
+    ///
+    /// The same holds for rope pulled into itself: a loop or kink near the hand pulled closed
+    /// jams, and what the hand pulls beyond that shows as overlap the contact solve cannot
+    /// undo (the held rope is kinematic: the hand is infinitely strong). Overlap above 6 %
+    /// of the diameter after [`World::finish_contacts`] while holding rope is such a jam: the
+    /// rope slips from the fingers as when pulled taut (counted in `slips` and `jams`).
+    fn slip_if_taut(&mut self) -> bool {
         if !self.gripper.closed || self.gripper.held.is_empty() {
-            return;
+            return false;
         }
         let l = self.rope.rest;
         let taut = self
@@ -689,12 +705,89 @@ impl World {
             .x
             .windows(2)
             .any(|e| (e[1] - e[0]).norm() > 1.005 * l);
+        let jammed = !taut && self.worst_overlap() > 0.06 * self.diameter();
+        if jammed {
+            self.stats.jams += 1;
+        }
+        let taut = taut || jammed;
         if taut {
             self.stats.slips += 1;
             self.open_gripper();
             self.gripper.closed = true;
             self.rope.solve_stretch_direct();
             self.rope.solve_stretch_direct();
+        }
+        taut
+    }
+
+    /// Friction and the final length solves move rope without looking at the contacts, and in
+    /// a tight coil, a fold pulled tight or a stack pressed by the hand that can undo what the
+    /// iterations achieved. So when two capsules still overlap by more than 5 % of the
+    /// diameter, contacts are solved (repeated Gauss–Seidel passes until the overlap is under
+    /// 2 %: a coil of many touching pieces needs several) and then the length, in turn, a few
+    /// rounds, ending with the length, the harder constraint. Rare: it costs nothing measurable
+    /// in the benchmark.
+    ///
+    /// These corrections only undo overlap the solve left; they are not motion, so they move
+    /// the start-of-substep positions too and leave the velocities alone (made into velocity,
+    /// pushing a tight coil apart whipped it at metres per second).
+    fn finish_contacts(&mut self) {
+        let d = self.diameter();
+        if self.worst_overlap() <= 0.05 * d {
+            return;
+        }
+        let before = self.rope.x.clone();
+        for _ in 0..4 {
+            if self.worst_overlap() <= 0.05 * d {
+                break;
+            }
+            for _ in 0..12 {
+                self.project_contacts(false);
+                if self.worst_overlap() <= 0.02 * d {
+                    break;
+                }
+            }
+            self.project_table();
+            self.rope.solve_stretch_direct();
+            self.rope.solve_stretch_direct();
+            self.lift_onto_table();
+        }
+        let rope = &mut self.rope;
+        for i in 0..rope.x.len() {
+            if rope.w[i] > 0.0 {
+                rope.x_prev[i] += rope.x[i] - before[i];
+            }
+        }
+    }
+
+    /// The deepest overlap of two capsules among the contact candidates (m; 0 when none).
+    fn worst_overlap(&self) -> f64 {
+        let d = self.diameter();
+        let x = &self.rope.x;
+        self.grid
+            .pairs
+            .iter()
+            .map(|p| {
+                let (i, j) = (p.a as usize, p.b as usize);
+                d - segment_distance(&x[i], &x[i + 1], &x[j], &x[j + 1])
+            })
+            .fold(0.0, f64::max)
+    }
+
+    /// Free rope a little below the table top (a correction of micrometres after a length
+    /// solve) is put back on it, with no friction.
+    fn lift_onto_table(&mut self) {
+        let r = self.rope.spec.diameter / 2.0;
+        let rope = &mut self.rope;
+        for i in 0..rope.x.len() {
+            let p = rope.x[i];
+            if rope.w[i] > 0.0
+                && p.z < r
+                && p.z > -0.5 * self.table.thickness
+                && self.table.over(&p)
+            {
+                rope.x[i].z = r;
+            }
         }
     }
 
@@ -704,10 +797,14 @@ impl World {
         let r = d / 2.0;
         let x = &self.rope.x;
         let mut pen: f64 = 0.0;
+        let mut pen_at = (0, 0);
         for p in &self.grid.pairs {
             let (i, j) = (p.a as usize, p.b as usize);
             let dist = segment_distance(&x[i], &x[i + 1], &x[j], &x[j + 1]);
-            pen = pen.max(d - dist);
+            if d - dist > pen {
+                pen = d - dist;
+                pen_at = (i, j);
+            }
             if p.side != 0
                 && let Some(now) = crossing_side(&x[i], &x[i + 1], &x[j], &x[j + 1], 1.5 * d)
                 && now != p.side
@@ -722,12 +819,16 @@ impl World {
                 }
             }
         }
-        for p in x {
-            if self.table.over(p) && p.z > -0.01 {
-                pen = pen.max(r - p.z);
+        for (i, p) in x.iter().enumerate() {
+            if self.table.over(p) && p.z > -0.01 && r - p.z > pen {
+                pen = r - p.z;
+                pen_at = (i, usize::MAX);
             }
         }
-        self.stats.max_penetration = self.stats.max_penetration.max(pen);
+        if pen > self.stats.max_penetration {
+            self.stats.max_penetration = pen;
+            self.stats.max_penetration_at = (self.time, pen_at.0, pen_at.1);
+        }
         let l = self.rope.rest;
         for (i, e) in self.rope.x.windows(2).enumerate() {
             let st = ((e[1] - e[0]).norm() - l) / l;
