@@ -31,26 +31,7 @@ impl Channel {
         let background = border_median(image);
         let raw = image.as_raw();
         let mut data = vec![0u8; w * h];
-        // The colour difference from the background, split along the background's own colour
-        // direction (a pure brightening or darkening: shadows, uneven light) and across it (a
-        // different hue). Brightness changes count 0.3: a shadow on the table is not rope.
-        let b = background.map(|c| c as f32);
-        let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
-        let u = if bn < 24.0 {
-            [0.577_35f32; 3]
-        } else {
-            [b[0] / bn, b[1] / bn, b[2] / bn]
-        };
-        let value = |x: usize, y: usize| -> u8 {
-            let k = 3 * (y * w + x);
-            let dr = raw[k] as f32 - b[0];
-            let dg = raw[k + 1] as f32 - b[1];
-            let db = raw[k + 2] as f32 - b[2];
-            let along = dr * u[0] + dg * u[1] + db * u[2];
-            let (pr, pg, pb) = (dr - along * u[0], dg - along * u[1], db - along * u[2]);
-            let across = (pr * pr + pg * pg + pb * pb).sqrt();
-            (across + 0.3 * along.abs()).min(255.0) as u8
-        };
+        let dist = Distance::new(background);
         // A coarse pass (every 4th pixel of every 4th row) gives the histogram for the
         // threshold and says where the rope may be; the full-resolution channel is then
         // computed only in 8×8 tiles near coarse pixels that are at least half-way to rope,
@@ -61,9 +42,10 @@ impl Channel {
         let mut coarse = vec![0u8; gw * gh];
         let mut hist = [0u32; 256];
         for gy in 0..gh {
-            for gx in 0..gw {
-                let v = value(gx * G, gy * G);
-                coarse[gy * gw + gx] = v;
+            let row = &raw[3 * gy * G * w..3 * (gy * G + 1) * w];
+            let out = &mut coarse[gy * gw..(gy + 1) * gw];
+            dist.row::<G>(row, out);
+            for &v in out.iter() {
                 hist[v as usize] += 1;
             }
         }
@@ -88,13 +70,21 @@ impl Channel {
         };
         let threshold = (otsu(&hist) as f32 + 0.5).max(gate.min(200.0));
         let (tw, th) = (w.div_ceil(T), h.div_ceil(T));
-        let mut active = vec![false; tw * th];
-        let half = threshold * 0.5;
+        // The tiles holding a coarse pixel at least half-way to rope (an integer `v` is above
+        // `half` exactly when it is above ⌊half⌋) …
+        let half = (threshold * 0.5).floor() as u8;
+        let mut hot = vec![false; tw * th];
         for gy in 0..gh {
-            for gx in 0..gw {
-                if coarse[gy * gw + gx] as f32 > half {
-                    // Mark this cell's tile and its neighbours (a thin rope between samples).
-                    let (tx, ty) = ((gx * G) / T, (gy * G) / T);
+            let hrow = &mut hot[(gy * G / T) * tw..(gy * G / T + 1) * tw];
+            for (gx, &v) in coarse[gy * gw..(gy + 1) * gw].iter().enumerate() {
+                hrow[gx * G / T] |= v > half;
+            }
+        }
+        // … and their neighbours (a thin rope between samples).
+        let mut active = vec![false; tw * th];
+        for ty in 0..th {
+            for tx in 0..tw {
+                if hot[ty * tw + tx] {
                     for y in ty.saturating_sub(1)..(ty + 2).min(th) {
                         for x in tx.saturating_sub(1)..(tx + 2).min(tw) {
                             active[y * tw + x] = true;
@@ -103,15 +93,25 @@ impl Channel {
                 }
             }
         }
+        // Each row of a tile row: the runs of active tiles, as one span each.
         for ty in 0..th {
-            for tx in 0..tw {
-                if !active[ty * tw + tx] {
+            let act = &active[ty * tw..(ty + 1) * tw];
+            let mut tx = 0;
+            while tx < tw {
+                if !act[tx] {
+                    tx += 1;
                     continue;
                 }
+                let t0 = tx;
+                while tx < tw && act[tx] {
+                    tx += 1;
+                }
+                let (x0, x1) = (t0 * T, (tx * T).min(w));
                 for y in ty * T..((ty + 1) * T).min(h) {
-                    for x in tx * T..((tx + 1) * T).min(w) {
-                        data[y * w + x] = value(x, y);
-                    }
+                    dist.row::<1>(
+                        &raw[3 * (y * w + x0)..3 * (y * w + x1)],
+                        &mut data[y * w + x0..y * w + x1],
+                    );
                 }
             }
         }
@@ -176,6 +176,93 @@ impl Channel {
             && p.x <= (self.width - 1) as f64
             && p.y <= (self.height - 1) as f64
     }
+}
+
+/// The colour difference from the background, split along the background's own colour
+/// direction (a pure brightening or darkening: shadows, uneven light) and across it (a
+/// different hue). Brightness changes count 0.3: a shadow on the table is not rope.
+struct Distance {
+    b: [f32; 3],
+    u: [f32; 3],
+}
+
+/// Pixels per batch of [`Distance::row`]: the arithmetic of a batch is element-wise on
+/// arrays, which the compiler turns into vector instructions (the same IEEE operations in the
+/// same order as one pixel at a time, so the same values).
+const LANES: usize = 8;
+
+impl Distance {
+    fn new(background: [u8; 3]) -> Distance {
+        let b = background.map(|c| c as f32);
+        let bn = (b[0] * b[0] + b[1] * b[1] + b[2] * b[2]).sqrt();
+        let u = if bn < 24.0 {
+            [0.577_35f32; 3]
+        } else {
+            [b[0] / bn, b[1] / bn, b[2] / bn]
+        };
+        Distance { b, u }
+    }
+
+    /// The channel values of `out.len()` pixels of an RGB row, every `S`-th pixel from the
+    /// row's first.
+    fn row<const S: usize>(&self, rgb: &[u8], out: &mut [u8]) {
+        let n = out.len();
+        // Whole batches straight from the row (fixed-size chunks: no bounds checks) …
+        let whole = (n / LANES).min(rgb.len() / (3 * S * LANES));
+        let (head, tail) = out.split_at_mut(whole * LANES);
+        for (c, o) in rgb
+            .chunks_exact(3 * S * LANES)
+            .zip(head.chunks_exact_mut(LANES))
+        {
+            let (mut r, mut g, mut b) = ([0f32; LANES], [0f32; LANES], [0f32; LANES]);
+            for i in 0..LANES {
+                r[i] = c[3 * S * i] as f32;
+                g[i] = c[3 * S * i + 1] as f32;
+                b[i] = c[3 * S * i + 2] as f32;
+            }
+            o.copy_from_slice(&self.batch(&r, &g, &b));
+        }
+        // … and the rest a pixel at a time into one more.
+        for (k0, o) in tail.chunks_mut(LANES).enumerate() {
+            let (mut r, mut g, mut b) = ([0f32; LANES], [0f32; LANES], [0f32; LANES]);
+            for i in 0..o.len() {
+                let j = 3 * S * ((whole + k0) * LANES + i);
+                r[i] = rgb[j] as f32;
+                g[i] = rgb[j + 1] as f32;
+                b[i] = rgb[j + 2] as f32;
+            }
+            let v = self.batch(&r, &g, &b);
+            o.copy_from_slice(&v[..o.len()]);
+        }
+    }
+
+    #[inline(always)]
+    fn batch(&self, r: &[f32; LANES], g: &[f32; LANES], b: &[f32; LANES]) -> [u8; LANES] {
+        let (c, u) = (self.b, self.u);
+        let mut out = [0u8; LANES];
+        for i in 0..LANES {
+            let dr = r[i] - c[0];
+            let dg = g[i] - c[1];
+            let db = b[i] - c[2];
+            let along = dr * u[0] + dg * u[1] + db * u[2];
+            let (pr, pg, pb) = (dr - along * u[0], dg - along * u[1], db - along * u[2]);
+            let across = (pr * pr + pg * pg + pb * pb).sqrt();
+            let v = across + 0.3 * along.abs();
+            out[i] = trunc_u8(if v < 255.0 { v } else { 255.0 });
+        }
+        out
+    }
+}
+
+/// `v as u8` for `v` in 0..=255 (never NaN), in operations that have vector forms (the
+/// saturating float-to-integer conversion of `as` has none): adding 2²³ rounds to an integer
+/// in the low mantissa bits, one less when that rounded up.
+#[inline(always)]
+fn trunc_u8(v: f32) -> u8 {
+    const M: f32 = 8_388_608.0;
+    let r = (v + M) - M;
+    let t = if r > v { r - 1.0 } else { r };
+    (t + M).to_bits() as u8
 }
 
 /// Per-channel median of the border pixels.
@@ -253,6 +340,20 @@ pub fn otsu(hist: &[u32; 256]) -> u8 {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn trunc_u8_is_as_u8() {
+        for k in 0..=25_500 {
+            let v = k as f32 * 0.01;
+            assert_eq!(trunc_u8(v), v as u8, "{v}");
+            for w in [v.next_up(), v.next_down()] {
+                if (0.0..=255.0).contains(&w) {
+                    assert_eq!(trunc_u8(w), w as u8, "{w}");
+                }
+            }
+        }
+        assert_eq!(trunc_u8(-0.0), 0);
+    }
 
     #[test]
     fn otsu_splits_two_modes() {
