@@ -53,6 +53,22 @@ pub fn floor_i64(x: f64) -> i64 {
     if (t as f64) > x { t - 1 } else { t }
 }
 
+/// `x.ceil()` as an integer, without a call (see [`floor_i64`]).
+#[inline]
+pub fn ceil_i64(x: f64) -> i64 {
+    -floor_i64(-x)
+}
+
+/// `x.round()` (half away from zero) as an integer, without a call (see [`floor_i64`]): the
+/// fraction left after truncating `|x|` is exact, so the halfway test is too.
+#[inline]
+pub fn round_i64(x: f64) -> i64 {
+    let a = x.abs();
+    let t = a as i64;
+    let r = if a - t as f64 >= 0.5 { t + 1 } else { t };
+    if x < 0.0 { -r } else { r }
+}
+
 /// Pairs of pieces `(i, j)`, `j ≥ i + 2`, of the polyline `pts` (piece `i` joins points `i` and
 /// `i+1`) that share a cell of a uniform grid of `cell`-sized squares: every pair that can
 /// intersect, sorted and each once. A sort instead of a hash map: this runs on every knot graph
@@ -147,6 +163,33 @@ mod tests {
         }
     }
 
+    #[test]
+    fn ceil_and_round_i64_at_integers_and_halves() {
+        let nearly_half = 0.5f64.next_down();
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            nearly_half,
+            -nearly_half,
+            1.0 + nearly_half,
+            -1.0 - nearly_half,
+            -1e-12,
+            639.999,
+            4503599627370497.0,
+        ] {
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "{x}");
+            assert_eq!(round_i64(x), x.round() as i64, "{x}");
+        }
+    }
+
     proptest! {
         #[test]
         fn nearby_pairs_contain_every_intersecting_pair(
@@ -168,6 +211,8 @@ mod tests {
         #[test]
         fn floor_i64_matches_floor(x in -1e12f64..1e12) {
             prop_assert_eq!(floor_i64(x), x.floor() as i64);
+            prop_assert_eq!(ceil_i64(x), x.ceil() as i64);
+            prop_assert_eq!(round_i64(x), x.round() as i64);
         }
 
         #[test]

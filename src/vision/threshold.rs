@@ -163,6 +163,14 @@ impl Channel {
         self.sample(p) > self.threshold
     }
 
+    /// The largest channel value that is not rope: an integer value is above the threshold
+    /// exactly when it is above the threshold's floor, so `data[i] > rope_above()` is
+    /// [`Channel::inside_px`] for a pixel in the image, without the conversion.
+    #[inline]
+    pub fn rope_above(&self) -> u8 {
+        self.threshold.floor().clamp(0.0, 255.0) as u8
+    }
+
     /// Whether an integer pixel is rope.
     #[inline]
     pub fn inside_px(&self, x: i64, y: i64) -> bool {

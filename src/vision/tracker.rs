@@ -466,17 +466,20 @@ impl<'a> Tracker<'a> {
     /// Rope pixels of the traced rope's blob (the rope pixels joined to the path) farther than
     /// half a width and a pixel and a half from the path: how many, and up to 256 of them.
     fn untraced(&self, path: &[P2]) -> (usize, Vec<P2>) {
+        use crate::geometry::{ceil_i64, floor_i64, round_i64};
         let (w, h) = (self.ch.width, self.ch.height);
         if path.is_empty() {
             return (0, Vec::new());
         }
-        // Mask of pixels near the path.
-        let mut near = vec![false; w * h];
+        // One byte a pixel: near the path, and reached by the flood.
+        const NEAR: u8 = 1;
+        const SEEN: u8 = 2;
+        let mut flags = vec![0u8; w * h];
         let rad = 0.5 * self.w + 1.5;
         // Discs every `gap` px of path, a little larger so together they cover the band.
         let gap = (0.5 * rad).max(0.7);
         let rad = (rad * rad + 0.25 * gap * gap).sqrt();
-        let ri = rad.ceil() as i64;
+        let ri = ceil_i64(rad);
         let r2 = rad * rad;
         let mut last: Option<P2> = None;
         for (k, &p) in path.iter().enumerate() {
@@ -484,8 +487,9 @@ impl<'a> Tracker<'a> {
                 continue;
             }
             last = Some(p);
-            let cy = p.y.round() as i64;
-            // Each row of the disc is one span: fill it, no per-pixel distance test.
+            let cy = round_i64(p.y);
+            // Each row of the disc is one span: fill it, no per-pixel distance test (only
+            // `NEAR` is set yet, so filling is setting it).
             for y in (cy - ri).max(0)..=(cy + ri).min(h as i64 - 1) {
                 let dy = y as f64 - p.y;
                 let half = r2 - dy * dy;
@@ -493,44 +497,47 @@ impl<'a> Tracker<'a> {
                     continue;
                 }
                 let half = half.sqrt();
-                let x0 = ((p.x - half).ceil() as i64).max(0);
-                let x1 = ((p.x + half).floor() as i64).min(w as i64 - 1);
+                let x0 = ceil_i64(p.x - half).max(0);
+                let x1 = floor_i64(p.x + half).min(w as i64 - 1);
                 if x0 <= x1 {
                     let row = y as usize * w;
-                    near[row + x0 as usize..=row + x1 as usize].fill(true);
+                    flags[row + x0 as usize..=row + x1 as usize].fill(NEAR);
                 }
             }
         }
-        // Flood the rope blob from the path's rope pixels (4-neighbours).
-        let mut seen = vec![false; w * h];
-        let mut stack: Vec<usize> = Vec::new();
+        // Flood the rope blob from the path's rope pixels (4-neighbours), depth first. The
+        // stack holds (index, column): no division to find a pixel's neighbours.
+        let (data, above) = (&self.ch.data, self.ch.rope_above());
+        let mut stack: Vec<(usize, usize)> = Vec::new();
         for p in path.iter().step_by(4) {
-            let (x, y) = (p.x.round() as i64, p.y.round() as i64);
-            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h && self.ch.inside_px(x, y) {
+            let (x, y) = (round_i64(p.x), round_i64(p.y));
+            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
                 let i = y as usize * w + x as usize;
-                if !seen[i] {
-                    seen[i] = true;
-                    stack.push(i);
+                if data[i] > above && flags[i] & SEEN == 0 {
+                    flags[i] |= SEEN;
+                    stack.push((i, x as usize));
                 }
             }
         }
         let (mut count, mut missed) = (0usize, Vec::new());
-        while let Some(i) = stack.pop() {
-            let (x, y) = ((i % w) as i64, (i / w) as i64);
-            if !near[i] {
+        let n = w * h;
+        while let Some((i, x)) = stack.pop() {
+            if flags[i] & NEAR == 0 {
                 count += 1;
                 if missed.len() < 256 && count % 3 == 1 {
-                    missed.push(P2::new(x as f64, y as f64));
+                    missed.push(P2::new(x as f64, (i / w) as f64));
                 }
             }
-            for (nx, ny) in [(x + 1, y), (x - 1, y), (x, y + 1), (x, y - 1)] {
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                    continue;
-                }
-                let j = ny as usize * w + nx as usize;
-                if !seen[j] && self.ch.inside_px(nx, ny) {
-                    seen[j] = true;
-                    stack.push(j);
+            // Right, left, down, up, as (in the image, index, column).
+            for (ok, j, nx) in [
+                (x + 1 < w, i + 1, x + 1),
+                (x > 0, i.wrapping_sub(1), x.wrapping_sub(1)),
+                (i + w < n, i + w, x),
+                (i >= w, i.wrapping_sub(w), x),
+            ] {
+                if ok && flags[j] & SEEN == 0 && data[j] > above {
+                    flags[j] |= SEEN;
+                    stack.push((j, nx));
                 }
             }
         }
