@@ -71,37 +71,112 @@ pub fn round_i64(x: f64) -> i64 {
 
 /// Pairs of pieces `(i, j)`, `j ≥ i + 2`, of the polyline `pts` (piece `i` joins points `i` and
 /// `i+1`) that share a cell of a uniform grid of `cell`-sized squares: every pair that can
-/// intersect, sorted and each once. A sort instead of a hash map: this runs on every knot graph
-/// and every traced image.
+/// intersect, sorted and each once. Sorts instead of a hash map (packed integers, then counting):
+/// this runs on every knot graph and every traced image.
 pub fn nearby_piece_pairs(pts: &[P2], cell: f64) -> Vec<(usize, usize)> {
     if pts.len() < 4 {
         return Vec::new();
     }
-    let key = |p: &P2| (floor_i64(p.x / cell), floor_i64(p.y / cell));
-    let mut cells: Vec<(i64, i64, usize)> = Vec::with_capacity(2 * pts.len());
-    for (i, w) in pts.windows(2).enumerate() {
-        let (a, b) = (key(&w[0]), key(&w[1]));
-        for x in a.0.min(b.0)..=a.0.max(b.0) {
-            for y in a.1.min(b.1)..=a.1.max(b.1) {
-                cells.push((x, y, i));
-            }
-        }
+    let keys: Vec<(i64, i64)> = pts
+        .iter()
+        .map(|p| (floor_i64(p.x / cell), floor_i64(p.y / cell)))
+        .collect();
+    let (mut lo, mut hi) = (keys[0], keys[0]);
+    for &(x, y) in &keys {
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
     }
-    cells.sort_unstable();
-    let mut pairs = Vec::new();
-    for run in cells.chunk_by(|a, b| (a.0, a.1) == (b.0, b.1)) {
-        for (k, a) in run.iter().enumerate() {
-            for b in &run[k + 1..] {
-                let (i, j) = (a.2.min(b.2), a.2.max(b.2));
+    // (cell, piece) entries sorted, so each cell's pieces come together in increasing order:
+    // packed in one integer each (cells numbered row by row over the polyline's bounding box)
+    // when they fit, which sorts several times faster than tuples.
+    let n = pts.len() - 1;
+    let (gw, gh) = (
+        (hi.0 as i128 - lo.0 as i128 + 1) as u128,
+        (hi.1 as i128 - lo.1 as i128 + 1) as u128,
+    );
+    let span = |i: usize| {
+        let (a, b) = (keys[i], keys[i + 1]);
+        (a.0.min(b.0)..=a.0.max(b.0), a.1.min(b.1)..=a.1.max(b.1))
+    };
+    let pairs_of = |run: &[usize], pairs: &mut Vec<(usize, usize)>| {
+        for (k, &i) in run.iter().enumerate() {
+            for &j in &run[k + 1..] {
                 if j >= i + 2 {
                     pairs.push((i, j));
                 }
             }
         }
+    };
+    let mut pairs = Vec::new();
+    let mut run = Vec::new();
+    if gw.checked_mul(gh).is_some_and(|c| c <= u32::MAX as u128) && n <= u32::MAX as usize {
+        let gw = gw as u64;
+        let mut cells: Vec<u64> = Vec::with_capacity(2 * pts.len());
+        for i in 0..n {
+            let (xs, ys) = span(i);
+            for y in ys {
+                for x in xs.clone() {
+                    let c = (y - lo.1) as u64 * gw + (x - lo.0) as u64;
+                    cells.push(c << 32 | i as u64);
+                }
+            }
+        }
+        cells.sort_unstable();
+        for c in cells.chunk_by(|a, b| a >> 32 == b >> 32) {
+            if c.len() >= 2 {
+                run.clear();
+                run.extend(c.iter().map(|e| (e & 0xffff_ffff) as usize));
+                pairs_of(&run, &mut pairs);
+            }
+        }
+    } else {
+        let mut cells: Vec<(i64, i64, usize)> = Vec::with_capacity(2 * pts.len());
+        for i in 0..n {
+            let (xs, ys) = span(i);
+            for x in xs {
+                for y in ys.clone() {
+                    cells.push((x, y, i));
+                }
+            }
+        }
+        cells.sort_unstable();
+        for c in cells.chunk_by(|a, b| (a.0, a.1) == (b.0, b.1)) {
+            run.clear();
+            run.extend(c.iter().map(|e| e.2));
+            pairs_of(&run, &mut pairs);
+        }
     }
-    pairs.sort_unstable();
-    pairs.dedup();
-    pairs
+    sort_pairs(n, pairs)
+}
+
+/// Sorts and dedups pairs `(i, j)` with `i < n`: by counting on `i`, then each `i`'s few `j`s.
+fn sort_pairs(n: usize, pairs: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
+    let mut start = vec![0usize; n + 1];
+    for &(i, _) in &pairs {
+        start[i + 1] += 1;
+    }
+    for i in 1..=n {
+        start[i] += start[i - 1];
+    }
+    let mut fill = start.clone();
+    let mut js = vec![0usize; pairs.len()];
+    for &(i, j) in &pairs {
+        js[fill[i]] = j;
+        fill[i] += 1;
+    }
+    let mut out = Vec::with_capacity(pairs.len());
+    for i in 0..n {
+        let b = &mut js[start[i]..start[i + 1]];
+        b.sort_unstable();
+        let mut prev = usize::MAX;
+        for &j in b.iter() {
+            if j != prev {
+                out.push((i, j));
+                prev = j;
+            }
+        }
+    }
+    out
 }
 
 /// Where two closed plane segments `p0p1` and `q0q1` properly intersect, as parameters
