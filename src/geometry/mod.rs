@@ -281,6 +281,23 @@ mod tests {
                 }
             }
             prop_assert!(pairs.windows(2).all(|w| w[0] < w[1]));
+            // Exactly the pairs whose cell rectangles overlap (each piece covers the cells of
+            // its end points' bounding box), found by brute force.
+            let k = |p: &P2| (floor_i64(p.x / cell), floor_i64(p.y / cell));
+            let rect = |i: usize| {
+                let (a, b) = (k(&pts[i]), k(&pts[i + 1]));
+                (a.0.min(b.0), a.0.max(b.0), a.1.min(b.1), a.1.max(b.1))
+            };
+            let mut brute = Vec::new();
+            for i in 0..pts.len() - 1 {
+                for j in i + 2..pts.len() - 1 {
+                    let (a, b) = (rect(i), rect(j));
+                    if a.0 <= b.1 && b.0 <= a.1 && a.2 <= b.3 && b.2 <= a.3 {
+                        brute.push((i, j));
+                    }
+                }
+            }
+            prop_assert_eq!(pairs, brute);
         }
 
         #[test]
