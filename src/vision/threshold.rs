@@ -76,8 +76,10 @@ impl Channel {
         let mut hot = vec![false; tw * th];
         for gy in 0..gh {
             let hrow = &mut hot[(gy * G / T) * tw..(gy * G / T + 1) * tw];
-            for (gx, &v) in coarse[gy * gw..(gy + 1) * gw].iter().enumerate() {
-                hrow[gx * G / T] |= v > half;
+            // A tile is T / G coarse pixels wide (gw = ⌈w / G⌉, so ⌈gw / (T / G)⌉ = tw).
+            let row = &coarse[gy * gw..(gy + 1) * gw];
+            for (cells, hot) in row.chunks(T / G).zip(hrow.iter_mut()) {
+                *hot |= cells.iter().any(|&v| v > half);
             }
         }
         // … and their neighbours (a thin rope between samples).
