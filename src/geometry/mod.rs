@@ -53,39 +53,130 @@ pub fn floor_i64(x: f64) -> i64 {
     if (t as f64) > x { t - 1 } else { t }
 }
 
+/// `x.ceil()` as an integer, without a call (see [`floor_i64`]).
+#[inline]
+pub fn ceil_i64(x: f64) -> i64 {
+    -floor_i64(-x)
+}
+
+/// `x.round()` (half away from zero) as an integer, without a call (see [`floor_i64`]): the
+/// fraction left after truncating `|x|` is exact, so the halfway test is too.
+#[inline]
+pub fn round_i64(x: f64) -> i64 {
+    let a = x.abs();
+    let t = a as i64;
+    let r = if a - t as f64 >= 0.5 { t + 1 } else { t };
+    if x < 0.0 { -r } else { r }
+}
+
 /// Pairs of pieces `(i, j)`, `j ≥ i + 2`, of the polyline `pts` (piece `i` joins points `i` and
 /// `i+1`) that share a cell of a uniform grid of `cell`-sized squares: every pair that can
-/// intersect, sorted and each once. A sort instead of a hash map: this runs on every knot graph
-/// and every traced image.
+/// intersect, sorted and each once. Sorts instead of a hash map (packed integers, then counting):
+/// this runs on every knot graph and every traced image.
 pub fn nearby_piece_pairs(pts: &[P2], cell: f64) -> Vec<(usize, usize)> {
     if pts.len() < 4 {
         return Vec::new();
     }
-    let key = |p: &P2| (floor_i64(p.x / cell), floor_i64(p.y / cell));
-    let mut cells: Vec<(i64, i64, usize)> = Vec::with_capacity(2 * pts.len());
-    for (i, w) in pts.windows(2).enumerate() {
-        let (a, b) = (key(&w[0]), key(&w[1]));
-        for x in a.0.min(b.0)..=a.0.max(b.0) {
-            for y in a.1.min(b.1)..=a.1.max(b.1) {
-                cells.push((x, y, i));
-            }
-        }
+    let keys: Vec<(i64, i64)> = pts
+        .iter()
+        .map(|p| (floor_i64(p.x / cell), floor_i64(p.y / cell)))
+        .collect();
+    let (mut lo, mut hi) = (keys[0], keys[0]);
+    for &(x, y) in &keys {
+        lo = (lo.0.min(x), lo.1.min(y));
+        hi = (hi.0.max(x), hi.1.max(y));
     }
-    cells.sort_unstable();
-    let mut pairs = Vec::new();
-    for run in cells.chunk_by(|a, b| (a.0, a.1) == (b.0, b.1)) {
-        for (k, a) in run.iter().enumerate() {
-            for b in &run[k + 1..] {
-                let (i, j) = (a.2.min(b.2), a.2.max(b.2));
+    // (cell, piece) entries sorted, so each cell's pieces come together in increasing order:
+    // packed in one integer each (cells numbered row by row over the polyline's bounding box)
+    // when they fit, which sorts several times faster than tuples.
+    let n = pts.len() - 1;
+    let (gw, gh) = (
+        (hi.0 as i128 - lo.0 as i128 + 1) as u128,
+        (hi.1 as i128 - lo.1 as i128 + 1) as u128,
+    );
+    let span = |i: usize| {
+        let (a, b) = (keys[i], keys[i + 1]);
+        (a.0.min(b.0)..=a.0.max(b.0), a.1.min(b.1)..=a.1.max(b.1))
+    };
+    let pairs_of = |run: &[usize], pairs: &mut Vec<(usize, usize)>| {
+        for (k, &i) in run.iter().enumerate() {
+            for &j in &run[k + 1..] {
                 if j >= i + 2 {
                     pairs.push((i, j));
                 }
             }
         }
+    };
+    let mut pairs = Vec::new();
+    let mut run = Vec::new();
+    if gw.checked_mul(gh).is_some_and(|c| c <= u32::MAX as u128) && n <= u32::MAX as usize {
+        let gw = gw as u64;
+        let mut cells: Vec<u64> = Vec::with_capacity(2 * pts.len());
+        for i in 0..n {
+            let (xs, ys) = span(i);
+            for y in ys {
+                for x in xs.clone() {
+                    let c = (y - lo.1) as u64 * gw + (x - lo.0) as u64;
+                    cells.push(c << 32 | i as u64);
+                }
+            }
+        }
+        cells.sort_unstable();
+        for c in cells.chunk_by(|a, b| a >> 32 == b >> 32) {
+            if c.len() >= 2 {
+                run.clear();
+                run.extend(c.iter().map(|e| (e & 0xffff_ffff) as usize));
+                pairs_of(&run, &mut pairs);
+            }
+        }
+    } else {
+        let mut cells: Vec<(i64, i64, usize)> = Vec::with_capacity(2 * pts.len());
+        for i in 0..n {
+            let (xs, ys) = span(i);
+            for x in xs {
+                for y in ys.clone() {
+                    cells.push((x, y, i));
+                }
+            }
+        }
+        cells.sort_unstable();
+        for c in cells.chunk_by(|a, b| (a.0, a.1) == (b.0, b.1)) {
+            run.clear();
+            run.extend(c.iter().map(|e| e.2));
+            pairs_of(&run, &mut pairs);
+        }
     }
-    pairs.sort_unstable();
-    pairs.dedup();
-    pairs
+    sort_pairs(n, pairs)
+}
+
+/// Sorts and dedups pairs `(i, j)` with `i < n`: by counting on `i`, then each `i`'s few `j`s.
+fn sort_pairs(n: usize, pairs: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
+    let mut start = vec![0usize; n + 1];
+    for &(i, _) in &pairs {
+        start[i + 1] += 1;
+    }
+    for i in 1..=n {
+        start[i] += start[i - 1];
+    }
+    let mut fill = start.clone();
+    let mut js = vec![0usize; pairs.len()];
+    for &(i, j) in &pairs {
+        js[fill[i]] = j;
+        fill[i] += 1;
+    }
+    let mut out = Vec::with_capacity(pairs.len());
+    for i in 0..n {
+        let b = &mut js[start[i]..start[i + 1]];
+        b.sort_unstable();
+        let mut prev = usize::MAX;
+        for &j in b.iter() {
+            if j != prev {
+                out.push((i, j));
+                prev = j;
+            }
+        }
+    }
+    out
 }
 
 /// Where two closed plane segments `p0p1` and `q0q1` properly intersect, as parameters
@@ -147,6 +238,33 @@ mod tests {
         }
     }
 
+    #[test]
+    fn ceil_and_round_i64_at_integers_and_halves() {
+        let nearly_half = 0.5f64.next_down();
+        for x in [
+            0.0,
+            -0.0,
+            1.0,
+            -1.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            -2.5,
+            nearly_half,
+            -nearly_half,
+            1.0 + nearly_half,
+            -1.0 - nearly_half,
+            -1e-12,
+            639.999,
+            4503599627370497.0,
+        ] {
+            assert_eq!(ceil_i64(x), x.ceil() as i64, "{x}");
+            assert_eq!(round_i64(x), x.round() as i64, "{x}");
+        }
+    }
+
     proptest! {
         #[test]
         fn nearby_pairs_contain_every_intersecting_pair(
@@ -163,11 +281,30 @@ mod tests {
                 }
             }
             prop_assert!(pairs.windows(2).all(|w| w[0] < w[1]));
+            // Exactly the pairs whose cell rectangles overlap (each piece covers the cells of
+            // its end points' bounding box), found by brute force.
+            let k = |p: &P2| (floor_i64(p.x / cell), floor_i64(p.y / cell));
+            let rect = |i: usize| {
+                let (a, b) = (k(&pts[i]), k(&pts[i + 1]));
+                (a.0.min(b.0), a.0.max(b.0), a.1.min(b.1), a.1.max(b.1))
+            };
+            let mut brute = Vec::new();
+            for i in 0..pts.len() - 1 {
+                for j in i + 2..pts.len() - 1 {
+                    let (a, b) = (rect(i), rect(j));
+                    if a.0 <= b.1 && b.0 <= a.1 && a.2 <= b.3 && b.2 <= a.3 {
+                        brute.push((i, j));
+                    }
+                }
+            }
+            prop_assert_eq!(pairs, brute);
         }
 
         #[test]
         fn floor_i64_matches_floor(x in -1e12f64..1e12) {
             prop_assert_eq!(floor_i64(x), x.floor() as i64);
+            prop_assert_eq!(ceil_i64(x), x.ceil() as i64);
+            prop_assert_eq!(round_i64(x), x.round() as i64);
         }
 
         #[test]
