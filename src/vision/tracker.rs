@@ -773,8 +773,8 @@ impl<'a> Tracker<'a> {
                     cands.push((bending(m0, d0, s.mid(), s.d), s));
                 }
                 cands.sort_by(|a, b| a.0.total_cmp(&b.0));
-                if resolved && cands.len() >= 2 {
-                    self.order_by_pairing(m0, &mut cands);
+                if resolved {
+                    self.pair_arms(m0, path, &mut cands);
                 }
                 if resolved && !cands.is_empty() {
                     return Exit::Continue(cands.into_iter().map(|c| c.1).collect());
@@ -847,62 +847,73 @@ impl<'a> Tracker<'a> {
         arms
     }
 
-    /// Reorders the candidate continuations at a crossing by the pairing of all four arms
-    /// (mBEST): the incoming arm joins one candidate and the two arms left join each other,
-    /// and the pairing with the least total bending wins. Choosing by the incoming strand's
-    /// bending alone takes the straighter way even when that leaves the other strand a sharp
-    /// V (two strands touching is not what a crossing looks like; an X is). Left as it was
-    /// unless exactly four arms are seen.
-    fn order_by_pairing(&self, m0: P2, cands: &mut [(f64, Section)]) {
+    /// Orders the continuations at a crossing by the pairing of all four arms (mBEST): the
+    /// incoming arm joins one arm and the two arms left join each other, and the pairing with
+    /// the least total bending wins. Choosing by the incoming strand's bending alone, or among
+    /// the strands seen first on the look-ahead arcs, takes a V (a bounce onto the other
+    /// strand) whenever the crossing is shallow: the other strand's near arm separates from
+    /// the blob before the incoming strand's own continuation does, and a path that bounces
+    /// at every pass of a crossing covers the rope as well as the right one, so nothing later
+    /// tells it apart. Two strands touching is not what a crossing looks like; an X is.
+    ///
+    /// The arms are looked for on circles about the blob (between where it was entered and
+    /// the candidates), growing from the candidates' distance to 3.5 widths, until exactly
+    /// four separate rope runs are seen; the candidates are then the three arms other than
+    /// the incoming one, best pairing first, followed by any earlier candidate that is not
+    /// one of them (kept for going back). Left as it was unless four arms are seen.
+    fn pair_arms(&self, m0: P2, path: &[P2], cands: &mut Vec<(f64, Section)>) {
         let w = self.w;
+        if cands.is_empty() {
+            return;
+        }
         let mean = cands.iter().fold(V2::zeros(), |a, c| a + c.1.mid().coords) / cands.len() as f64;
         let c = m0 + (P2::from(mean) - m0) * 0.5;
-        let radius = cands.iter().map(|k| (k.1.mid() - c).norm()).sum::<f64>() / cands.len() as f64
-            + 0.25 * w;
-        if radius < w {
-            return;
-        }
-        let arms = self.arms(c, radius);
-        if arms.len() != 4 {
-            return;
-        }
+        let mut radius = (cands.iter().map(|k| (k.1.mid() - c).norm()).sum::<f64>()
+            / cands.len() as f64
+            + 0.25 * w)
+            .max(1.2 * w);
+        let arms = loop {
+            let arms = self.arms(c, radius);
+            if arms.len() == 4 {
+                break arms;
+            }
+            radius += 0.5 * w.max(2.0);
+            if radius > 3.5 * w + 2.0 {
+                return;
+            }
+        };
         let unit = |v: V2| v / v.norm().max(1e-9);
         let back = unit(m0 - c);
-        let Some(inc) = (0..4).max_by(|&i, &j| {
-            unit(arms[i].mid() - c)
-                .dot(&back)
-                .total_cmp(&unit(arms[j].mid() - c).dot(&back))
-        }) else {
+        let toward = |i: usize, d: V2| unit(arms[i].mid() - c).dot(&d);
+        let Some(inc) = (0..4).max_by(|&i, &j| toward(i, back).total_cmp(&toward(j, back))) else {
             return;
         };
-        if unit(arms[inc].mid() - c).dot(&back) < 0.5 {
+        if toward(inc, back) < 0.5 {
             return;
         }
         let join = |a: &Section, b: &Section| {
             bending(a.mid(), -a.d, b.mid(), b.d).min(bending(b.mid(), -b.d, a.mid(), a.d))
         };
-        let mut costs = Vec::with_capacity(cands.len());
-        let mut used = [false; 4];
-        for (_, s) in cands.iter() {
-            let dir = unit(s.mid() - c);
-            let Some(j) = (0..4).filter(|&j| j != inc).max_by(|&i, &j| {
-                unit(arms[i].mid() - c)
-                    .dot(&dir)
-                    .total_cmp(&unit(arms[j].mid() - c).dot(&dir))
-            }) else {
-                return;
-            };
-            if unit(arms[j].mid() - c).dot(&dir) < 0.8 || used[j] {
-                return;
+        let mut paired: Vec<(f64, Section)> = (0..4)
+            .filter(|&j| j != inc && !retraces(path, arms[j].mid(), arms[j].d, 0.8 * w))
+            .map(|j| {
+                let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
+                let cost = join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]);
+                (cost, arms[j])
+            })
+            .collect();
+        if paired.is_empty() {
+            return;
+        }
+        paired.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Earlier candidates along none of the arms stay as later choices.
+        for k in cands.drain(..) {
+            let dir = unit(k.1.mid() - c);
+            if paired.iter().all(|p| unit(p.1.mid() - c).dot(&dir) < 0.8) {
+                paired.push((f64::INFINITY, k.1));
             }
-            used[j] = true;
-            let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
-            costs.push(join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]));
         }
-        for (k, c) in costs.into_iter().enumerate() {
-            cands[k].0 = c;
-        }
-        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        *cands = paired;
     }
 
     /// Puts the free end of the midline half a width inside the rope's tip (the centre of the
