@@ -894,12 +894,17 @@ impl<'a> Tracker<'a> {
         let join = |a: &Section, b: &Section| {
             bending(a.mid(), -a.d, b.mid(), b.d).min(bending(b.mid(), -b.d, a.mid(), a.d))
         };
+        // The arms come in order round the circle, so the arm opposite the incoming one is
+        // the pairing whose two strands cross: it goes first whatever the bending says (at a
+        // shallow crossing of curving strands the three pairings bend about equally, and the
+        // arm directions measured two widths out are too rough to tell them apart).
+        let opposite = (inc + 2) % 4;
         let mut paired: Vec<(f64, Section)> = (0..4)
             .filter(|&j| j != inc && !retraces(path, arms[j].mid(), arms[j].d, 0.8 * w))
             .map(|j| {
                 let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
                 let cost = join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]);
-                (cost, arms[j])
+                (if j == opposite { -1.0 } else { cost }, arms[j])
             })
             .collect();
         if paired.is_empty() {
