@@ -82,3 +82,28 @@ fn vision_rendered_over_under_from_intensity_matches_depth() {
         "intensity {ok_i}/{found_i}"
     );
 }
+
+#[test]
+fn vision_rendered_shallow_crossings_are_crossed_not_bounced() {
+    // Benchmark images (seed 1) with shallow crossings that the tracker once read as two
+    // strands touching (taking the other strand's near arm at every pass, so the path covered
+    // the rope but crossed itself nowhere): each must now give the true Gauss code.
+    let hard = [5, 11, 21, 34, 49];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for i in 0..=*hard.last().unwrap() {
+        let s = bench::make_sample(&mut rng, i, i % 9);
+        if !hard.contains(&i) {
+            continue;
+        }
+        let s = s.expect("a sample");
+        let o = bench::score(&s, true);
+        assert!(
+            o.gauss_exact,
+            "image {i} ({}): truth {} traced {} error {:?}",
+            s.preset,
+            s.truth.gauss_code(),
+            o.code,
+            o.error
+        );
+    }
+}
