@@ -107,3 +107,29 @@ fn vision_rendered_shallow_crossings_are_crossed_not_bounced() {
         );
     }
 }
+
+#[test]
+fn vision_rendered_free_end_lying_on_a_strand_ends_there() {
+    // Benchmark images (seed 1) whose free end lies across another strand just past a
+    // crossing: the way ahead out of that blob is the other strand's, and following it ran
+    // along traced rope again (refused as retraced). Going back now also tries ending the
+    // rope inside the blob, which leaves nothing untraced.
+    let hard = [137, 191];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for i in 0..=*hard.last().unwrap() {
+        let s = bench::make_sample(&mut rng, i, i % 9);
+        if !hard.contains(&i) {
+            continue;
+        }
+        let s = s.expect("a sample");
+        let o = bench::score(&s, true);
+        assert!(
+            o.gauss_exact && o.error.is_none(),
+            "image {i} ({}): truth {} traced {} error {:?}",
+            s.preset,
+            s.truth.gauss_code(),
+            o.code,
+            o.error
+        );
+    }
+}

@@ -97,6 +97,16 @@ struct Decision {
     m0: P2,
     d0: V2,
     rest: Vec<Section>,
+    /// Whether ending the rope inside this blob is still to be tried (after the continuations):
+    /// a free end lying on another strand makes a blob whose way out ahead is that strand's,
+    /// and following it runs along the strand again or leaves the rope beyond untraced.
+    end: bool,
+}
+
+impl Decision {
+    fn open(&self) -> bool {
+        !self.rest.is_empty() || self.end
+    }
 }
 
 /// A cross-section: the two edge points, left of the direction first.
@@ -328,8 +338,14 @@ impl<'a> Tracker<'a> {
         let mut backtracks = 0usize;
         // The best finished track so far, with its untraced rope (pixels).
         let mut best: Option<(i32, usize, Track)> = None;
+        // Set when going back ended the rope inside a blob: that attempt is finished as it is.
+        let mut ended = false;
         loop {
-            let event = self.follow(&mut sec, &mut path);
+            let event = if std::mem::take(&mut ended) {
+                Event::Ended
+            } else {
+                self.follow(&mut sec, &mut path)
+            };
             let last = *path.last().unwrap_or(&start);
             // A finished attempt: (path, stop) to be judged.
             let done: Option<(Vec<P2>, Stop)> = match event {
@@ -338,16 +354,20 @@ impl<'a> Tracker<'a> {
                     Some((std::mem::take(&mut path), Stop::Border(last)))
                 }
                 Event::Limit => Some((std::mem::take(&mut path), Stop::Lost(last))),
+                Event::Ended => Some((std::mem::take(&mut path), Stop::FreeEnd)),
                 Event::Retrace(k) => {
                     // A wrong turn at a blob before here: take the next choice at the latest
                     // blob that has one (depth first, a bounded number of times).
-                    while decisions.last().is_some_and(|d| d.rest.is_empty()) {
+                    while decisions.last().is_some_and(|d| !d.open()) {
                         decisions.pop();
                     }
                     if backtracks < MAX_BACKTRACKS && !decisions.is_empty() {
                         backtracks += 1;
                         let i = decisions.len() - 1;
-                        sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
+                        match self.take_alternative(&mut decisions, i, &mut path, &mut blobs) {
+                            Some(s) => sec = s,
+                            None => ended = true,
+                        }
                         continue;
                     }
                     // Keep the path up to where it began to retrace.
@@ -370,6 +390,7 @@ impl<'a> Tracker<'a> {
                                 m0: last,
                                 d0,
                                 rest: cands,
+                                end: true,
                             });
                             let m = s.mid();
                             hermite(&mut path, last, d0, m, s.d);
@@ -398,7 +419,7 @@ impl<'a> Tracker<'a> {
             // answer; otherwise a wrong turn was taken somewhere, most likely at the blob
             // nearest the untraced rope (a skipped loop hangs off the crossing where it was
             // skipped), so its next continuation is tried, a bounded number of times.
-            let can_go_back = decisions.iter().any(|d| !d.rest.is_empty());
+            let can_go_back = decisions.iter().any(Decision::open);
             let (gap, missed) = if can_go_back || stop != Stop::FreeEnd {
                 self.untraced(&p)
             } else {
@@ -424,7 +445,7 @@ impl<'a> Tracker<'a> {
             let target = decisions
                 .iter()
                 .enumerate()
-                .filter(|(_, d)| !d.rest.is_empty())
+                .filter(|(_, d)| d.open())
                 .min_by(|a, b| {
                     let da = nearest(&missed, a.1.m0);
                     let db = nearest(&missed, b.1.m0);
@@ -435,7 +456,10 @@ impl<'a> Tracker<'a> {
                 Some(i) if backtracks < MAX_BACKTRACKS => {
                     backtracks += 1;
                     path = attempt_path;
-                    sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
+                    match self.take_alternative(&mut decisions, i, &mut path, &mut blobs) {
+                        Some(s) => sec = s,
+                        None => ended = true,
+                    }
                 }
                 _ => return best.map(|b| b.2),
             }
@@ -443,24 +467,32 @@ impl<'a> Tracker<'a> {
     }
 
     /// Goes back to decision `i` (dropping the later ones) and takes its next continuation:
-    /// the path and blobs are cut back to where they stood there and joined to it.
+    /// the path and blobs are cut back to where they stood there and joined to it. When the
+    /// continuations are used up, the rope is ended inside the blob instead (the path capped
+    /// there) and `None` is returned.
     fn take_alternative(
         &mut self,
         decisions: &mut Vec<Decision>,
         i: usize,
         path: &mut Vec<P2>,
         blobs: &mut Vec<(P2, P2)>,
-    ) -> Section {
+    ) -> Option<Section> {
         decisions.truncate(i + 1);
         let d = &mut decisions[i];
-        let s = d.rest.remove(0);
         path.truncate(d.path_len);
         blobs.truncate(d.blobs_len);
         self.forget_visits();
+        if d.rest.is_empty() {
+            d.end = false;
+            let d0 = d.d0;
+            self.end_cap(path, d0);
+            return None;
+        }
+        let s = d.rest.remove(0);
         let m = s.mid();
         hermite(path, d.m0, d.d0, m, s.d);
         blobs.push((d.m0, m));
-        s
+        Some(s)
     }
 
     /// Rope pixels of the traced rope's blob (the rope pixels joined to the path) farther than
@@ -963,6 +995,8 @@ enum Event {
     Limit,
     /// Running along traced rope again from this path index.
     Retrace(usize),
+    /// Going back ended the rope inside a blob.
+    Ended,
 }
 
 enum Exit {
