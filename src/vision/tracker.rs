@@ -932,7 +932,12 @@ impl<'a> Tracker<'a> {
         // arm directions measured two widths out are too rough to tell them apart).
         let opposite = (inc + 2) % 4;
         let mut paired: Vec<(f64, Section)> = (0..4)
-            .filter(|&j| j != inc && !retraces(path, arms[j].mid(), arms[j].d, 0.8 * w))
+            .filter(|&j| {
+                // Tested a width further out: next to the patch the traced strand through it
+                // is within reach of every arm.
+                let (a, d) = (arms[j].mid(), arms[j].d);
+                j != inc && !retraces(path, a + d * w, d, 0.8 * w)
+            })
             .map(|j| {
                 let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
                 let cost = join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]);
