@@ -17,6 +17,13 @@
 //! nearly parallel crossing is passed: the merged strands are followed until they separate.
 //! The midline through the blob is a cubic Hermite curve matching both directions. When no
 //! rope lies ahead at all, the rope has ended: the free end.
+//!
+//! Which strand is the continuation is settled by the crossing as a whole (mBEST): the four
+//! arms leaving the blob are found on a circle about it, and the arm opposite the incoming
+//! one round the circle, the pairing in which the two strands cross, is taken first; the
+//! other arms, by the total bending of their pairing, and then ending the rope inside the
+//! blob (a free end lying across another strand) are kept as choices to go back to when the
+//! track later runs along traced rope again or leaves rope untraced.
 
 use super::border::BorderRun;
 use super::threshold::Channel;
