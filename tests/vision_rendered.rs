@@ -82,3 +82,54 @@ fn vision_rendered_over_under_from_intensity_matches_depth() {
         "intensity {ok_i}/{found_i}"
     );
 }
+
+#[test]
+fn vision_rendered_shallow_crossings_are_crossed_not_bounced() {
+    // Benchmark images (seed 1) with shallow crossings that the tracker once read as two
+    // strands touching (taking the other strand's near arm at every pass, so the path covered
+    // the rope but crossed itself nowhere): each must now give the true Gauss code.
+    let hard = [5, 11, 21, 34, 49];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for i in 0..=*hard.last().unwrap() {
+        let s = bench::make_sample(&mut rng, i, i % 9);
+        if !hard.contains(&i) {
+            continue;
+        }
+        let s = s.expect("a sample");
+        let o = bench::score(&s, true);
+        assert!(
+            o.gauss_exact,
+            "image {i} ({}): truth {} traced {} error {:?}",
+            s.preset,
+            s.truth.gauss_code(),
+            o.code,
+            o.error
+        );
+    }
+}
+
+#[test]
+fn vision_rendered_free_end_lying_on_a_strand_ends_there() {
+    // Benchmark images (seed 1) whose free end lies across another strand just past a
+    // crossing: the way ahead out of that blob is the other strand's, and following it ran
+    // along traced rope again (refused as retraced). Going back now also tries ending the
+    // rope inside the blob, which leaves nothing untraced.
+    let hard = [137, 191];
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for i in 0..=*hard.last().unwrap() {
+        let s = bench::make_sample(&mut rng, i, i % 9);
+        if !hard.contains(&i) {
+            continue;
+        }
+        let s = s.expect("a sample");
+        let o = bench::score(&s, true);
+        assert!(
+            o.gauss_exact && o.error.is_none(),
+            "image {i} ({}): truth {} traced {} error {:?}",
+            s.preset,
+            s.truth.gauss_code(),
+            o.code,
+            o.error
+        );
+    }
+}

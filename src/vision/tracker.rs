@@ -17,6 +17,13 @@
 //! nearly parallel crossing is passed: the merged strands are followed until they separate.
 //! The midline through the blob is a cubic Hermite curve matching both directions. When no
 //! rope lies ahead at all, the rope has ended: the free end.
+//!
+//! Which strand is the continuation is settled by the crossing as a whole (mBEST): the four
+//! arms leaving the blob are found on a circle about it, and the arm opposite the incoming
+//! one round the circle, the pairing in which the two strands cross, is taken first; the
+//! other arms, by the total bending of their pairing, and then ending the rope inside the
+//! blob (a free end lying across another strand) are kept as choices to go back to when the
+//! track later runs along traced rope again or leaves rope untraced.
 
 use super::border::BorderRun;
 use super::threshold::Channel;
@@ -97,6 +104,16 @@ struct Decision {
     m0: P2,
     d0: V2,
     rest: Vec<Section>,
+    /// Whether ending the rope inside this blob is still to be tried (after the continuations):
+    /// a free end lying on another strand makes a blob whose way out ahead is that strand's,
+    /// and following it runs along the strand again or leaves the rope beyond untraced.
+    end: bool,
+}
+
+impl Decision {
+    fn open(&self) -> bool {
+        !self.rest.is_empty() || self.end
+    }
 }
 
 /// A cross-section: the two edge points, left of the direction first.
@@ -328,8 +345,14 @@ impl<'a> Tracker<'a> {
         let mut backtracks = 0usize;
         // The best finished track so far, with its untraced rope (pixels).
         let mut best: Option<(i32, usize, Track)> = None;
+        // Set when going back ended the rope inside a blob: that attempt is finished as it is.
+        let mut ended = false;
         loop {
-            let event = self.follow(&mut sec, &mut path);
+            let event = if std::mem::take(&mut ended) {
+                Event::Ended
+            } else {
+                self.follow(&mut sec, &mut path)
+            };
             let last = *path.last().unwrap_or(&start);
             // A finished attempt: (path, stop) to be judged.
             let done: Option<(Vec<P2>, Stop)> = match event {
@@ -338,16 +361,20 @@ impl<'a> Tracker<'a> {
                     Some((std::mem::take(&mut path), Stop::Border(last)))
                 }
                 Event::Limit => Some((std::mem::take(&mut path), Stop::Lost(last))),
+                Event::Ended => Some((std::mem::take(&mut path), Stop::FreeEnd)),
                 Event::Retrace(k) => {
                     // A wrong turn at a blob before here: take the next choice at the latest
                     // blob that has one (depth first, a bounded number of times).
-                    while decisions.last().is_some_and(|d| d.rest.is_empty()) {
+                    while decisions.last().is_some_and(|d| !d.open()) {
                         decisions.pop();
                     }
                     if backtracks < MAX_BACKTRACKS && !decisions.is_empty() {
                         backtracks += 1;
                         let i = decisions.len() - 1;
-                        sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
+                        match self.take_alternative(&mut decisions, i, &mut path, &mut blobs) {
+                            Some(s) => sec = s,
+                            None => ended = true,
+                        }
                         continue;
                     }
                     // Keep the path up to where it began to retrace.
@@ -370,6 +397,7 @@ impl<'a> Tracker<'a> {
                                 m0: last,
                                 d0,
                                 rest: cands,
+                                end: true,
                             });
                             let m = s.mid();
                             hermite(&mut path, last, d0, m, s.d);
@@ -398,7 +426,7 @@ impl<'a> Tracker<'a> {
             // answer; otherwise a wrong turn was taken somewhere, most likely at the blob
             // nearest the untraced rope (a skipped loop hangs off the crossing where it was
             // skipped), so its next continuation is tried, a bounded number of times.
-            let can_go_back = decisions.iter().any(|d| !d.rest.is_empty());
+            let can_go_back = decisions.iter().any(Decision::open);
             let (gap, missed) = if can_go_back || stop != Stop::FreeEnd {
                 self.untraced(&p)
             } else {
@@ -424,7 +452,7 @@ impl<'a> Tracker<'a> {
             let target = decisions
                 .iter()
                 .enumerate()
-                .filter(|(_, d)| !d.rest.is_empty())
+                .filter(|(_, d)| d.open())
                 .min_by(|a, b| {
                     let da = nearest(&missed, a.1.m0);
                     let db = nearest(&missed, b.1.m0);
@@ -435,7 +463,10 @@ impl<'a> Tracker<'a> {
                 Some(i) if backtracks < MAX_BACKTRACKS => {
                     backtracks += 1;
                     path = attempt_path;
-                    sec = self.take_alternative(&mut decisions, i, &mut path, &mut blobs);
+                    match self.take_alternative(&mut decisions, i, &mut path, &mut blobs) {
+                        Some(s) => sec = s,
+                        None => ended = true,
+                    }
                 }
                 _ => return best.map(|b| b.2),
             }
@@ -443,24 +474,32 @@ impl<'a> Tracker<'a> {
     }
 
     /// Goes back to decision `i` (dropping the later ones) and takes its next continuation:
-    /// the path and blobs are cut back to where they stood there and joined to it.
+    /// the path and blobs are cut back to where they stood there and joined to it. When the
+    /// continuations are used up, the rope is ended inside the blob instead (the path capped
+    /// there) and `None` is returned.
     fn take_alternative(
         &mut self,
         decisions: &mut Vec<Decision>,
         i: usize,
         path: &mut Vec<P2>,
         blobs: &mut Vec<(P2, P2)>,
-    ) -> Section {
+    ) -> Option<Section> {
         decisions.truncate(i + 1);
         let d = &mut decisions[i];
-        let s = d.rest.remove(0);
         path.truncate(d.path_len);
         blobs.truncate(d.blobs_len);
         self.forget_visits();
+        if d.rest.is_empty() {
+            d.end = false;
+            let d0 = d.d0;
+            self.end_cap(path, d0);
+            return None;
+        }
+        let s = d.rest.remove(0);
         let m = s.mid();
         hermite(path, d.m0, d.d0, m, s.d);
         blobs.push((d.m0, m));
-        s
+        Some(s)
     }
 
     /// Rope pixels of the traced rope's blob (the rope pixels joined to the path) farther than
@@ -780,8 +819,8 @@ impl<'a> Tracker<'a> {
                     cands.push((bending(m0, d0, s.mid(), s.d), s));
                 }
                 cands.sort_by(|a, b| a.0.total_cmp(&b.0));
-                if resolved && cands.len() >= 2 {
-                    self.order_by_pairing(m0, &mut cands);
+                if resolved {
+                    self.pair_arms(m0, path, &mut cands);
                 }
                 if resolved && !cands.is_empty() {
                     return Exit::Continue(cands.into_iter().map(|c| c.1).collect());
@@ -854,62 +893,83 @@ impl<'a> Tracker<'a> {
         arms
     }
 
-    /// Reorders the candidate continuations at a crossing by the pairing of all four arms
-    /// (mBEST): the incoming arm joins one candidate and the two arms left join each other,
-    /// and the pairing with the least total bending wins. Choosing by the incoming strand's
-    /// bending alone takes the straighter way even when that leaves the other strand a sharp
-    /// V (two strands touching is not what a crossing looks like; an X is). Left as it was
-    /// unless exactly four arms are seen.
-    fn order_by_pairing(&self, m0: P2, cands: &mut [(f64, Section)]) {
+    /// Orders the continuations at a crossing by the pairing of all four arms (mBEST): the
+    /// incoming arm joins one arm and the two arms left join each other, and the pairing with
+    /// the least total bending wins. Choosing by the incoming strand's bending alone, or among
+    /// the strands seen first on the look-ahead arcs, takes a V (a bounce onto the other
+    /// strand) whenever the crossing is shallow: the other strand's near arm separates from
+    /// the blob before the incoming strand's own continuation does, and a path that bounces
+    /// at every pass of a crossing covers the rope as well as the right one, so nothing later
+    /// tells it apart. Two strands touching is not what a crossing looks like; an X is.
+    ///
+    /// The arms are looked for on circles about the blob (between where it was entered and
+    /// the candidates), growing from the candidates' distance to 3.5 widths, until exactly
+    /// four separate rope runs are seen; the candidates are then the three arms other than
+    /// the incoming one, best pairing first, followed by any earlier candidate that is not
+    /// one of them (kept for going back). Left as it was unless four arms are seen.
+    fn pair_arms(&self, m0: P2, path: &[P2], cands: &mut Vec<(f64, Section)>) {
         let w = self.w;
+        if cands.is_empty() {
+            return;
+        }
         let mean = cands.iter().fold(V2::zeros(), |a, c| a + c.1.mid().coords) / cands.len() as f64;
         let c = m0 + (P2::from(mean) - m0) * 0.5;
-        let radius = cands.iter().map(|k| (k.1.mid() - c).norm()).sum::<f64>() / cands.len() as f64
-            + 0.25 * w;
-        if radius < w {
-            return;
-        }
-        let arms = self.arms(c, radius);
-        if arms.len() != 4 {
-            return;
-        }
+        let mut radius = (cands.iter().map(|k| (k.1.mid() - c).norm()).sum::<f64>()
+            / cands.len() as f64
+            + 0.25 * w)
+            .max(1.2 * w);
+        let arms = loop {
+            let arms = self.arms(c, radius);
+            if arms.len() == 4 {
+                break arms;
+            }
+            radius += 0.5 * w.max(2.0);
+            if radius > 3.5 * w + 2.0 {
+                return;
+            }
+        };
         let unit = |v: V2| v / v.norm().max(1e-9);
         let back = unit(m0 - c);
-        let Some(inc) = (0..4).max_by(|&i, &j| {
-            unit(arms[i].mid() - c)
-                .dot(&back)
-                .total_cmp(&unit(arms[j].mid() - c).dot(&back))
-        }) else {
+        let toward = |i: usize, d: V2| unit(arms[i].mid() - c).dot(&d);
+        let Some(inc) = (0..4).max_by(|&i, &j| toward(i, back).total_cmp(&toward(j, back))) else {
             return;
         };
-        if unit(arms[inc].mid() - c).dot(&back) < 0.5 {
+        if toward(inc, back) < 0.5 {
             return;
         }
         let join = |a: &Section, b: &Section| {
             bending(a.mid(), -a.d, b.mid(), b.d).min(bending(b.mid(), -b.d, a.mid(), a.d))
         };
-        let mut costs = Vec::with_capacity(cands.len());
-        let mut used = [false; 4];
-        for (_, s) in cands.iter() {
-            let dir = unit(s.mid() - c);
-            let Some(j) = (0..4).filter(|&j| j != inc).max_by(|&i, &j| {
-                unit(arms[i].mid() - c)
-                    .dot(&dir)
-                    .total_cmp(&unit(arms[j].mid() - c).dot(&dir))
-            }) else {
-                return;
-            };
-            if unit(arms[j].mid() - c).dot(&dir) < 0.8 || used[j] {
-                return;
+        // The arms come in order round the circle, so the arm opposite the incoming one is
+        // the pairing whose two strands cross: it goes first whatever the bending says (at a
+        // shallow crossing of curving strands the three pairings bend about equally, and the
+        // arm directions measured two widths out are too rough to tell them apart).
+        let opposite = (inc + 2) % 4;
+        let mut paired: Vec<(f64, Section)> = (0..4)
+            .filter(|&j| {
+                // Tested a width further out: next to the patch the traced strand through it
+                // is within reach of every arm.
+                let (a, d) = (arms[j].mid(), arms[j].d);
+                j != inc && !retraces(path, a + d * w, d, 0.8 * w)
+            })
+            .map(|j| {
+                let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
+                let cost = join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]);
+                (if j == opposite { -1.0 } else { cost }, arms[j])
+            })
+            .collect();
+        if paired.is_empty() {
+            return;
+        }
+        paired.sort_by(|a, b| a.0.total_cmp(&b.0));
+        // Earlier candidates along none of the arms stay as later choices.
+        for k in cands.drain(..) {
+            let dir = unit(k.1.mid() - c);
+            if paired.iter().all(|p| unit(p.1.mid() - c).dot(&dir) < 0.8) {
+                paired.push((f64::INFINITY, k.1));
             }
-            used[j] = true;
-            let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
-            costs.push(join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]));
         }
-        for (k, c) in costs.into_iter().enumerate() {
-            cands[k].0 = c;
-        }
-        cands.sort_by(|a, b| a.0.total_cmp(&b.0));
+        *cands = paired;
     }
 
     /// Puts the free end of the midline half a width inside the rope's tip (the centre of the
@@ -954,6 +1014,8 @@ enum Event {
     Limit,
     /// Running along traced rope again from this path index.
     Retrace(usize),
+    /// Going back ended the rope inside a blob.
+    Ended,
 }
 
 enum Exit {
