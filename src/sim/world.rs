@@ -753,9 +753,9 @@ impl World {
             self.lift_onto_table();
         }
         let rope = &mut self.rope;
-        for i in 0..rope.x.len() {
+        for (i, was) in before.iter().enumerate() {
             if rope.w[i] > 0.0 {
-                rope.x_prev[i] += rope.x[i] - before[i];
+                rope.x_prev[i] += rope.x[i] - was;
             }
         }
     }
