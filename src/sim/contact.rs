@@ -289,7 +289,25 @@ pub fn project_pair(
         }
         return None;
     }
-    let lambda = -c / wsum;
+    let mut lambda = -c / wsum;
+    // A contact point next to a kinematic particle (the pin, a held or stuck one) with the
+    // other segment kinematic too is a lever: separating the two by the overlap at the contact
+    // point moves the segment's free end by the overlap over its share, metres when the contact
+    // is at the pin (seen: a 2 m jump, then 29 % stretch). No particle moves more than twice
+    // the overlap in one projection; what is left is undone over the following passes and
+    // substeps, or stays as overlap next to the fixed point.
+    let furthest = shares
+        .iter()
+        .filter(|(k, _)| w[*k] > 0.0)
+        .map(|&(k, share)| (share * w[k] * lambda).abs())
+        .fold(0.0, f64::max);
+    let depth = -c;
+    let scale = if furthest > MAX_CORRECTION_PER_OVERLAP * depth {
+        MAX_CORRECTION_PER_OVERLAP * depth / furthest
+    } else {
+        1.0
+    };
+    lambda *= scale;
     for (k, share) in shares {
         if w[k] > 0.0 {
             x[k] += normal * (share * w[k] * lambda);
@@ -297,8 +315,13 @@ pub fn project_pair(
             react[k] += normal * (share * lambda);
         }
     }
-    Some((-c, normal, s, t))
+    Some((depth * scale, normal, s, t))
 }
+
+/// The most one contact projection moves a particle, in units of the pair's overlap (see
+/// [`project_pair`]). Between free segments the largest move is the overlap itself (contact at
+/// an end of one segment against a kinematic one), so this bounds only levers.
+const MAX_CORRECTION_PER_OVERLAP: f64 = 2.0;
 
 /// Coulomb friction between two contacting segments, at position level: the relative tangential
 /// motion of the contact points during this substep is removed when it is smaller than
@@ -347,6 +370,53 @@ mod tests {
 
     fn v(x: f64, y: f64, z: f64) -> V3 {
         V3::new(x, y, z)
+    }
+
+    #[test]
+    fn a_contact_at_the_pin_never_throws_the_free_end_away() {
+        // Segment 0 from the pinned particle 0 to free particle 1; segment 2 (particles 2, 3)
+        // kinematic (stuck on the table) crossing it 0.5 mm from the pin, 3 mm too close.
+        let d = 0.01;
+        let mut x = vec![
+            v(0.0, 0.0, 0.012),
+            v(0.01, 0.0, 0.012),
+            v(0.0005, -0.005, 0.005),
+            v(0.0005, 0.005, 0.005),
+        ];
+        let w = [0.0, 1000.0, 0.0, 0.0];
+        let before = x.clone();
+        let mut react = vec![V3::zeros(); 4];
+        let pair = Pair {
+            a: 0,
+            b: 2,
+            side: 1,
+        };
+        let overlap = d - segment_distance(&x[0], &x[1], &x[2], &x[3]);
+        assert!(overlap > 0.0029);
+        let got = project_pair(&mut x, &w, &pair, d, &mut react, 1000.0);
+        assert!(got.is_some());
+        let moved = (x[1] - before[1]).norm();
+        // Unbounded, the lever would move particle 1 by overlap / 0.05 = 6 cm.
+        assert!(
+            moved <= 2.0 * overlap + 1e-12,
+            "moved {moved} for overlap {overlap}"
+        );
+        assert!(
+            moved > 0.5 * overlap,
+            "the contact must still push: moved {moved}"
+        );
+        assert_eq!(x[0], before[0]);
+        // Between free segments the full overlap is undone in one projection.
+        let mut x = vec![
+            v(-0.01, 0.0, 0.008),
+            v(0.01, 0.0, 0.008),
+            v(0.0, -0.01, 0.0),
+            v(0.0, 0.01, 0.0),
+        ];
+        let w = [1000.0; 4];
+        project_pair(&mut x, &w, &pair, d, &mut react, 1000.0);
+        let dist = segment_distance(&x[0], &x[1], &x[2], &x[3]);
+        assert!((dist - d).abs() < 1e-9, "distance {dist}");
     }
 
     #[test]
