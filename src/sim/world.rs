@@ -206,6 +206,12 @@ pub struct World {
     loose: Vec<bool>,
 }
 
+/// Rounds of contact passes and length solves in [`World::finish_contacts`]. A loop pulled
+/// tight next to the pin converges slowly (contacts and length push against each other there):
+/// with 4 rounds 0.6–0.7 mm of overlap was left on bench seed 3, read as a jam 83 times in
+/// 1900 s (the rope made to slip) and once growing to 1.04 mm; with 12, one jam and 0.50 mm.
+const FINISH_ROUNDS: usize = 12;
+
 impl World {
     /// A world with the rope laid along `path` (standing end first), pinned there at
     /// `path[0]` when `pin_standing_end`.
@@ -724,9 +730,9 @@ impl World {
     /// a tight coil, a fold pulled tight or a stack pressed by the hand that can undo what the
     /// iterations achieved. So when two capsules still overlap by more than 5 % of the
     /// diameter, contacts are solved (repeated Gauss–Seidel passes until the overlap is under
-    /// 2 %: a coil of many touching pieces needs several) and then the length, in turn, a few
-    /// rounds, ending with the length, the harder constraint. Rare: it costs nothing measurable
-    /// in the benchmark.
+    /// 2 %: a coil of many touching pieces needs several) and then the length, in turn, up to
+    /// [`FINISH_ROUNDS`] rounds, ending with the length, the harder constraint. Rare: it costs
+    /// nothing measurable in the benchmark.
     ///
     /// These corrections only undo overlap the solve left; they are not motion, so they move
     /// the start-of-substep positions too and leave the velocities alone (made into velocity,
@@ -737,7 +743,7 @@ impl World {
             return;
         }
         let before = self.rope.x.clone();
-        for _ in 0..4 {
+        for _ in 0..FINISH_ROUNDS {
             if self.worst_overlap() <= 0.05 * d {
                 break;
             }
