@@ -133,3 +133,34 @@ fn vision_rendered_free_end_lying_on_a_strand_ends_there() {
         );
     }
 }
+
+/// Traces the given seed-1 benchmark images (with depth) and asserts each gives the true
+/// Gauss code without an error. The earlier images are generated too, so the dataset is the
+/// benchmark's.
+fn seed1_exact(hard: &[usize], why: &str) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+    for i in 0..=*hard.iter().max().unwrap() {
+        let s = bench::make_sample(&mut rng, i, i % 9);
+        if !hard.contains(&i) {
+            continue;
+        }
+        let s = s.expect("a sample");
+        let o = bench::score(&s, true);
+        assert!(
+            o.gauss_exact && o.error.is_none(),
+            "{why}: image {i} ({}): truth {} traced {} error {:?}",
+            s.preset,
+            s.truth.gauss_code(),
+            o.code,
+            o.error
+        );
+    }
+}
+
+#[test]
+fn vision_rendered_crossing_at_the_image_entry_is_passed() {
+    // Benchmark images (seed 1) where the rope crosses another strand within a width or two
+    // of where it enters the image: the section a width in lay in the crossing, twice the
+    // rope's width, and tracking started with that width and direction (no crossing found).
+    seed1_exact(&[192, 320, 472], "crossing at the entry");
+}

@@ -288,10 +288,22 @@ impl<'a> Tracker<'a> {
     /// The narrowest cross-section through `p` for directions within `span` of `d`, re-centred
     /// on its midpoint: the rope's direction is the one across which it is narrowest.
     fn acquire(&self, p: P2, d: V2, span: f64, reach: f64) -> Option<Section> {
+        self.acquire_if(p, d, span, reach, &|_| true)
+    }
+
+    /// [`Tracker::acquire`] among the sections that pass `ok`.
+    fn acquire_if(
+        &self,
+        p: P2,
+        d: V2,
+        span: f64,
+        reach: f64,
+        ok: &dyn Fn(&Section) -> bool,
+    ) -> Option<Section> {
         let mut best: Option<(f64, Section)> = None;
         let try_dir = |a: f64, best: &mut Option<(f64, Section)>| {
             let dd = rot(d, a);
-            if let Some(s) = self.section(p, dd, reach) {
+            if let Some(s) = self.section(p, dd, reach).filter(ok) {
                 let w = s.width();
                 if best.as_ref().is_none_or(|b| w < b.0) {
                     *best = Some((w, s));
@@ -309,7 +321,7 @@ impl<'a> Tracker<'a> {
         for i in -4..=4 {
             let a = i as f64 * 1f64.to_radians();
             let dd = rot(base, a);
-            if let Some(s) = self.section(p, dd, reach) {
+            if let Some(s) = self.section(p, dd, reach).filter(ok) {
                 let w = s.width();
                 if best2.as_ref().is_none_or(|b| w < b.0) {
                     best2 = Some((w, s));
@@ -318,7 +330,7 @@ impl<'a> Tracker<'a> {
         }
         let (_, s1) = best2?;
         // Re-centre: the section through its own midpoint.
-        self.section(s1.mid(), s1.d, reach).or(Some(s1))
+        self.section(s1.mid(), s1.d, reach).filter(ok).or(Some(s1))
     }
 
     /// Tracks from a border run to the free end.
@@ -332,6 +344,47 @@ impl<'a> Tracker<'a> {
         let s1 = self
             .acquire(p1, s0.d, 35f64.to_radians(), 2.0 * self.w + 2.0)
             .unwrap_or(s0);
+        // Unless that lands in a crossing right at the entry: the section there is then much
+        // wider than the rope at the border, and tracking starts from the border's section
+        // instead, meeting the crossing as a blob. The border's section is measured among
+        // those the image border does not cut short (a cut one is narrower than the rope
+        // whatever its direction, tilted ones most, so the narrowest is often a cut one).
+        let (wx, wy) = ((self.ch.width - 1) as f64, (self.ch.height - 1) as f64);
+        let cut = |q: P2| q.x < 0.25 || q.y < 0.25 || q.x > wx - 0.25 || q.y > wy - 0.25;
+        let uncut = |s: &Section| !cut(s.l) && !cut(s.r);
+        // Both starts are tried then (a wide section a width in may also be a real photo's
+        // rope widening under uneven light), the border's first, and the better track kept.
+        let wide = |s: &Section| s1.width() > 1.25 * s.width() + 0.5;
+        let at_border = if wide(&s0) {
+            self.acquire_if(p0, run.inward, 80f64.to_radians(), reach0, &uncut)
+                .filter(|u| wide(u))
+        } else {
+            None
+        };
+        let Some(u) = at_border else {
+            return self.track_from(s1).map(|b| b.2);
+        };
+        let a = self.track_from(u);
+        if a.as_ref().is_some_and(|a| a.3) {
+            return a.map(|a| a.2);
+        }
+        self.widths.clear();
+        self.forget_visits();
+        let b = self.track_from(s1);
+        match (a, b) {
+            (Some(a), Some(b)) => Some(if (b.0, -(b.1 as i64)) > (a.0, -(a.1 as i64)) {
+                b.2
+            } else {
+                a.2
+            }),
+            (a, b) => a.or(b).map(|t| t.2),
+        }
+    }
+
+    /// Tracks from the first section `s1` (a width in from the border, or on it) to the free
+    /// end: the best track with its rank (free end 2, border 1, else 0), its untraced rope
+    /// (pixels), and whether that is little enough to be the answer.
+    fn track_from(&mut self, s1: Section) -> Option<(i32, usize, Track, bool)> {
         self.w = s1.width().max(1.0);
         // The midline starts on the border, on the line back along the rope's direction.
         let m1 = s1.mid();
@@ -427,7 +480,9 @@ impl<'a> Tracker<'a> {
             // nearest the untraced rope (a skipped loop hangs off the crossing where it was
             // skipped), so its next continuation is tried, a bounded number of times.
             let can_go_back = decisions.iter().any(Decision::open);
-            let (gap, missed) = if can_go_back || stop != Stop::FreeEnd {
+            // (The last attempt is judged too when an earlier one was kept: it is compared
+            // with that one, not taken as it is.)
+            let (gap, missed) = if can_go_back || stop != Stop::FreeEnd || best.is_some() {
                 self.untraced(&p)
             } else {
                 (0, Vec::new())
@@ -441,7 +496,7 @@ impl<'a> Tracker<'a> {
             let attempt_path = p.clone();
             let track = self.finish(p, stop, blobs.clone());
             if rank == 2 && tolerable {
-                return Some(track);
+                return Some((rank, gap, track, true));
             }
             let better = best
                 .as_ref()
@@ -468,7 +523,7 @@ impl<'a> Tracker<'a> {
                         None => ended = true,
                     }
                 }
-                _ => return best.map(|b| b.2),
+                _ => return best.map(|b| (b.0, b.1, b.2, false)),
             }
         }
     }
@@ -548,7 +603,10 @@ impl<'a> Tracker<'a> {
         // stack holds (index, column): no division to find a pixel's neighbours.
         let (data, above) = (&self.ch.data, self.ch.rope_above());
         let mut stack: Vec<(usize, usize)> = Vec::new();
-        for p in path.iter().step_by(4) {
+        // Seeded from every path point: every fourth would seed a path of a few points (a
+        // start that met a blob at once) from its first only, on the border, which may not
+        // be a rope pixel, and the flood would find nothing untraced.
+        for p in path {
             let (x, y) = (round_i64(p.x), round_i64(p.y));
             if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
                 let i = y as usize * w + x as usize;
