@@ -164,3 +164,11 @@ fn vision_rendered_crossing_at_the_image_entry_is_passed() {
     // rope's width, and tracking started with that width and direction (no crossing found).
     seed1_exact(&[192, 320, 472], "crossing at the entry");
 }
+
+#[test]
+fn vision_rendered_free_end_lying_on_a_strand_crosses_it() {
+    // Benchmark images (seed 1) whose free end lies on another strand with its tip hidden in
+    // that strand's silhouette: the end was put on the strand's midline (no crossing), or the
+    // track stopped there as lost.
+    seed1_exact(&[86, 145, 425], "free end on a strand");
+}

@@ -462,6 +462,12 @@ impl<'a> Tracker<'a> {
                             self.end_cap(&mut path, d0);
                             Some((std::mem::take(&mut path), Stop::FreeEnd))
                         }
+                        // No clean way out, but the blob ahead is rope traced before: the free
+                        // end lies on that strand (its way on, if any, is the traced strand's).
+                        Exit::Ambiguous if self.earlier_rope(&path, last + d0 * (0.5 * self.w)) => {
+                            self.end_cap(&mut path, d0);
+                            Some((std::mem::take(&mut path), Stop::FreeEnd))
+                        }
                         Exit::Ambiguous => Some((std::mem::take(&mut path), Stop::Lost(last))),
                     }
                 }
@@ -1030,9 +1036,54 @@ impl<'a> Tracker<'a> {
         *cands = paired;
     }
 
+    /// Index of the last path point more than four widths of arc before the end: the points
+    /// up to there are rope traced before, not the stretch that just arrived.
+    fn earlier_end(&self, path: &[P2]) -> usize {
+        let mut k = path.len().saturating_sub(1);
+        let mut acc = 0.0;
+        while k > 0 && acc < 4.0 * self.w {
+            acc += (path[k] - path[k - 1]).norm();
+            k -= 1;
+        }
+        k
+    }
+
+    /// Whether `p` lies on rope traced before (within a width and a half of its midline).
+    fn earlier_rope(&self, path: &[P2], p: P2) -> bool {
+        let k = self.earlier_end(path);
+        nearest(&path[..k], p) < 1.5 * self.w
+    }
+
     /// Puts the free end of the midline half a width inside the rope's tip (the centre of the
-    /// end cap), where a round-capped rope of this width ends at the tip.
+    /// end cap), where a round-capped rope of this width ends at the tip. An end lying on a
+    /// strand traced before, within half a width of its midline, is put a third of a width
+    /// past that midline: the end's cap is then inside the strand's silhouette wherever on
+    /// its middle it lies, so the image cannot tell, and a rope end that reaches onto a
+    /// strand's middle is taken to cross it (a crossing with the end just past it, not a
+    /// touch: what the image shows is rope reaching the strand's far edge).
     fn end_cap(&self, path: &mut Vec<P2>, d0: V2) {
+        self.end_cap_at_tip(path, d0);
+        let n = path.len();
+        if n < 2 {
+            return;
+        }
+        let end = path[n - 1];
+        let w = self.w;
+        let k = self.earlier_end(path);
+        let (a, b) = (end - d0 * (0.5 * w), end + d0 * (0.5 * w));
+        let hit = path[..=k.min(n - 1)].windows(2).find_map(|s| {
+            crate::geometry::segment_intersection(&a, &b, &s[0], &s[1]).map(|(t, _)| t)
+        });
+        if let Some(t) = hit {
+            let x = a + (b - a) * t;
+            let target = x + d0 * (w / 3.0);
+            if (target - end).dot(&d0) > 0.0 {
+                path.push(target);
+            }
+        }
+    }
+
+    fn end_cap_at_tip(&self, path: &mut Vec<P2>, d0: V2) {
         let Some(&last) = path.last() else { return };
         let mut t = 0.0;
         while t < 3.0 * self.w && self.ch.contains(last + d0 * t) && self.ch.inside(last + d0 * t) {
