@@ -357,7 +357,7 @@ impl<'a> Tracker<'a> {
         let wide = |s: &Section| s1.width() > 1.25 * s.width() + 0.5;
         let at_border = if wide(&s0) {
             self.acquire_if(p0, run.inward, 80f64.to_radians(), reach0, &uncut)
-                .filter(|u| wide(u))
+                .filter(wide)
         } else {
             None
         };
