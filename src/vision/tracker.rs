@@ -352,8 +352,9 @@ impl<'a> Tracker<'a> {
         let (wx, wy) = ((self.ch.width - 1) as f64, (self.ch.height - 1) as f64);
         let cut = |q: P2| q.x < 0.25 || q.y < 0.25 || q.x > wx - 0.25 || q.y > wy - 0.25;
         let uncut = |s: &Section| !cut(s.l) && !cut(s.r);
-        // Both starts are tried then (a wide section a width in may also be a real photo's
-        // rope widening under uneven light), the border's first, and the better track kept.
+        // Both starts are tried then, the one a width in first (a wide section there may also
+        // be a real photo's rope, darker and narrower at the image edge: there it tracks well
+        // and is the only attempt), and the better track kept.
         let wide = |s: &Section| s1.width() > 1.25 * s.width() + 0.5;
         let at_border = if wide(&s0) {
             self.acquire_if(p0, run.inward, 80f64.to_radians(), reach0, &uncut)
@@ -364,13 +365,13 @@ impl<'a> Tracker<'a> {
         let Some(u) = at_border else {
             return self.track_from(s1).map(|b| b.2);
         };
-        let a = self.track_from(u);
+        let a = self.track_from(s1);
         if a.as_ref().is_some_and(|a| a.3) {
             return a.map(|a| a.2);
         }
         self.widths.clear();
         self.forget_visits();
-        let b = self.track_from(s1);
+        let b = self.track_from(u);
         match (a, b) {
             (Some(a), Some(b)) => Some(if (b.0, -(b.1 as i64)) > (a.0, -(a.1 as i64)) {
                 b.2
