@@ -91,11 +91,11 @@ fn vision_rendered_shallow_crossings_are_crossed_not_bounced() {
     let hard = [5, 11, 21, 34, 49];
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     for i in 0..=*hard.last().unwrap() {
-        let s = bench::make_sample(&mut rng, i, i % 9);
+        let r = bench::make_recipe(&mut rng, i, i % 9);
         if !hard.contains(&i) {
             continue;
         }
-        let s = s.expect("a sample");
+        let s = r.expect("a sample").render();
         let o = bench::score(&s, true);
         assert!(
             o.gauss_exact,
@@ -117,11 +117,11 @@ fn vision_rendered_free_end_lying_on_a_strand_ends_there() {
     let hard = [137, 191];
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     for i in 0..=*hard.last().unwrap() {
-        let s = bench::make_sample(&mut rng, i, i % 9);
+        let r = bench::make_recipe(&mut rng, i, i % 9);
         if !hard.contains(&i) {
             continue;
         }
-        let s = s.expect("a sample");
+        let s = r.expect("a sample").render();
         let o = bench::score(&s, true);
         assert!(
             o.gauss_exact && o.error.is_none(),
@@ -135,16 +135,16 @@ fn vision_rendered_free_end_lying_on_a_strand_ends_there() {
 }
 
 /// Traces the given seed-1 benchmark images (with depth) and asserts each gives the true
-/// Gauss code without an error. The earlier images are generated too, so the dataset is the
-/// benchmark's.
+/// Gauss code without an error. The earlier images' recipes are drawn too (not rendered), so
+/// the dataset is the benchmark's.
 fn seed1_exact(hard: &[usize], why: &str) {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     for i in 0..=*hard.iter().max().unwrap() {
-        let s = bench::make_sample(&mut rng, i, i % 9);
+        let r = bench::make_recipe(&mut rng, i, i % 9);
         if !hard.contains(&i) {
             continue;
         }
-        let s = s.expect("a sample");
+        let s = r.expect("a sample").render();
         let o = bench::score(&s, true);
         assert!(
             o.gauss_exact && o.error.is_none(),

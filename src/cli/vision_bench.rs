@@ -44,13 +44,14 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
     let mut render_ms = Vec::with_capacity(a.images);
     for i in 0..a.images {
         let t0 = std::time::Instant::now();
-        let Some(s) = bench::make_sample(&mut rng, i, i % 9) else {
+        let Some(recipe) = bench::make_recipe(&mut rng, i, i % 9) else {
             continue;
         };
-        let gen_ms = t0.elapsed().as_secs_f64() * 1e3;
         if i < a.from {
             continue;
         }
+        let s = recipe.render();
+        let gen_ms = t0.elapsed().as_secs_f64() * 1e3;
         render_ms.push(gen_ms);
         crossings += s.truth.crossings.len();
         let o = bench::score(&s, !a.intensity_only);

@@ -200,8 +200,27 @@ fn check_path(pts: &[P2], diameter: f64, hx: f64, hy: f64) -> Option<Vec<PathCro
     Some(crossings)
 }
 
+/// One sample before it is rendered: its rope, truth and render options. Drawing a recipe
+/// takes all of the benchmark's random numbers and rendering takes none, so a test or
+/// `vision-bench --from N` reaches image N of the dataset by drawing the recipes before it
+/// without rendering them (rendering is most of a sample's cost).
+pub struct Recipe {
+    centre: Vec<P3>,
+    diameter: f64,
+    colour: [u8; 3],
+    truth: KnotGraph,
+    options: RenderOptions,
+    preset: &'static str,
+}
+
 /// Makes one sample aiming at `target` crossings (0–8); `None` after too many rejections.
 pub fn make_sample(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<Sample> {
+    Some(make_recipe(rng, index, target)?.render())
+}
+
+/// Draws one sample's recipe aiming at `target` crossings (0–8); `None` after too many
+/// rejections.
+pub fn make_recipe(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<Recipe> {
     let cam = Camera::default();
     let preset = PRESET_NAMES[index % PRESET_NAMES.len()];
     let spec = RopeSpec::preset(preset).ok()?;
@@ -263,22 +282,37 @@ pub fn make_sample(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<
         seed: rng.random(),
         ..RenderOptions::default()
     };
-    let renderer = Renderer::new(cam.clone(), options);
-    let frame = renderer.render_rope(&centre, d, spec.colour);
-    let truth_pixels = centre.iter().filter_map(|p| cam.project(p)).collect();
-    let depth = super::DepthMap {
-        width: frame.width() as usize,
-        height: frame.height() as usize,
-        data: frame.depth.clone(),
-    };
-    Some(Sample {
-        rgb: frame.rgb,
-        depth,
+    Some(Recipe {
+        centre,
+        diameter: d,
+        colour: spec.colour,
         truth,
-        truth_pixels,
-        camera: cam,
-        preset: preset.to_string(),
+        options,
+        preset,
     })
+}
+
+impl Recipe {
+    /// Renders the recipe with the simulated camera.
+    pub fn render(self) -> Sample {
+        let cam = Camera::default();
+        let renderer = Renderer::new(cam.clone(), self.options);
+        let frame = renderer.render_rope(&self.centre, self.diameter, self.colour);
+        let truth_pixels = self.centre.iter().filter_map(|p| cam.project(p)).collect();
+        let depth = super::DepthMap {
+            width: frame.width() as usize,
+            height: frame.height() as usize,
+            data: frame.depth.clone(),
+        };
+        Sample {
+            rgb: frame.rgb,
+            depth,
+            truth: self.truth,
+            truth_pixels,
+            camera: cam,
+            preset: self.preset.to_string(),
+        }
+    }
 }
 
 impl Sample {
