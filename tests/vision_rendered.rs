@@ -114,24 +114,7 @@ fn vision_rendered_free_end_lying_on_a_strand_ends_there() {
     // crossing: the way ahead out of that blob is the other strand's, and following it ran
     // along traced rope again (refused as retraced). Going back now also tries ending the
     // rope inside the blob, which leaves nothing untraced.
-    let hard = [137, 191];
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
-    for i in 0..=*hard.last().unwrap() {
-        let r = bench::make_recipe(&mut rng, i, i % 9);
-        if !hard.contains(&i) {
-            continue;
-        }
-        let s = r.expect("a sample").render();
-        let o = bench::score(&s, true);
-        assert!(
-            o.gauss_exact && o.error.is_none(),
-            "image {i} ({}): truth {} traced {} error {:?}",
-            s.preset,
-            s.truth.gauss_code(),
-            o.code,
-            o.error
-        );
-    }
+    seed1_exact(&[137, 191], "free end across a strand");
 }
 
 /// Traces the given seed-1 benchmark images (with depth) and asserts each gives the true
