@@ -700,7 +700,9 @@ impl World {
     /// jams, and what the hand pulls beyond that shows as overlap the contact solve cannot
     /// undo (the held rope is kinematic: the hand is infinitely strong). Overlap above 6 %
     /// of the diameter after [`World::finish_contacts`] while holding rope is such a jam: the
-    /// rope slips from the fingers as when pulled taut (counted in `slips` and `jams`).
+    /// rope slips from the fingers as when pulled taut (counted in `slips` and `jams`), and
+    /// stops: the rope moving with the hand would otherwise fly on into the knot it had
+    /// pulled tight.
     fn slip_if_taut(&mut self) -> bool {
         if !self.gripper.closed || self.gripper.held.is_empty() {
             return false;
@@ -720,6 +722,12 @@ impl World {
             self.stats.slips += 1;
             self.open_gripper();
             self.gripper.closed = true;
+            if jammed {
+                // Free rope flying on after the slip pulled a knot from 0.6 to 1.2 mm overlap
+                // in the benchmark (seed 4), and each substep of it was another jam.
+                let rope = &mut self.rope;
+                rope.x_prev.clone_from(&rope.x);
+            }
             self.rope.solve_stretch_direct();
             self.rope.solve_stretch_direct();
         }
@@ -732,7 +740,11 @@ impl World {
     /// diameter, contacts are solved (repeated Gauss–Seidel passes until the overlap is under
     /// 2 %: a coil of many touching pieces needs several) and then the length, in turn, up to
     /// [`FINISH_ROUNDS`] rounds, ending with the length, the harder constraint. Rare: it costs
-    /// nothing measurable in the benchmark.
+    /// nothing measurable in the benchmark. Rope that friction holds to the table is
+    /// kinematic here, so a third of the way through, rope still pressed into rope that way
+    /// comes loose ([`World::unstick_pressed`]): a loop pulled tight next to the pin against
+    /// stuck rope was left 0.6–1.0 mm overlapping and jammed the hand 85 times in the
+    /// benchmark's seed 1.
     ///
     /// These corrections only undo overlap the solve left; they are not motion, so they move
     /// the start-of-substep positions too and leave the velocities alone (made into velocity,
@@ -743,9 +755,12 @@ impl World {
             return;
         }
         let before = self.rope.x.clone();
-        for _ in 0..FINISH_ROUNDS {
+        for round in 0..FINISH_ROUNDS {
             if self.worst_overlap() <= 0.05 * d {
                 break;
+            }
+            if round == FINISH_ROUNDS / 3 {
+                self.unstick_pressed(0.05 * d);
             }
             for _ in 0..12 {
                 self.project_contacts(false);
@@ -762,6 +777,32 @@ impl World {
         for (i, was) in before.iter().enumerate() {
             if rope.w[i] > 0.0 {
                 rope.x_prev[i] += rope.x[i] - was;
+            }
+        }
+    }
+
+    /// Rope pressed into rope so hard that contact cannot separate it is pushed harder than
+    /// friction holds: the stuck particles of every pair still overlapping by more than
+    /// `over`, and of the segments next to them, come loose for the rest of the solve.
+    fn unstick_pressed(&mut self, over: f64) {
+        let d = self.diameter();
+        let n = self.rope.x.len();
+        let x = &self.rope.x;
+        let mut loose = Vec::new();
+        for p in &self.grid.pairs {
+            let (i, j) = (p.a as usize, p.b as usize);
+            if d - segment_distance(&x[i], &x[i + 1], &x[j], &x[j + 1]) > over {
+                for k in [i, j] {
+                    loose.extend(k.saturating_sub(1)..(k + 3).min(n));
+                }
+            }
+        }
+        for k in loose {
+            if self.stuck[k] {
+                self.stuck[k] = false;
+                self.loose[k] = true;
+                self.rope.w[k] = self.rope.w_free;
+                self.stats.releases += 1;
             }
         }
     }
@@ -951,4 +992,44 @@ fn random_path(
         }
     }
     Err(SimError::NoStartState { seed })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rope that friction holds to the table is kinematic in the solve; pressed into rope
+    /// held the same way, no contact pass can move either. Both come loose and are pushed
+    /// apart instead of being left overlapping.
+    #[test]
+    fn rope_pressed_into_rope_stuck_on_the_table_comes_loose_and_is_pushed_apart() {
+        let spec = RopeSpec::preset("bench").unwrap();
+        let (d, r) = (spec.diameter, spec.diameter / 2.0);
+        // A hairpin on the table whose legs lie 0.7 diameters apart: 30 % overlap.
+        let gap = 0.7 * d;
+        let path = [
+            P3::new(-0.25, 0.0, r),
+            P3::new(0.25, 0.0, r),
+            P3::new(0.25, gap, r),
+            P3::new(-0.30, gap, r),
+        ];
+        let table = Table::for_camera(&Camera::default(), 0.5);
+        let mut world = World::new(spec, &path, Some(100), table, false).unwrap();
+        for i in 0..world.rope.x.len() {
+            world.stuck[i] = true;
+            world.rope.w[i] = 0.0;
+        }
+        let l = world.rope.rest;
+        let min_gap = ((1.6 * d / l).ceil() as usize + 1).max(2);
+        let x = world.rope.x.clone();
+        world.grid.gather(&x, &x, min_gap, l + 1.5 * d, 1.5 * d);
+        assert!(world.worst_overlap() > 0.25 * d);
+        world.finish_contacts();
+        assert!(
+            world.worst_overlap() <= 0.05 * d,
+            "left overlapping {:.2} mm",
+            world.worst_overlap() * 1e3
+        );
+        assert!(world.stats.releases > 0);
+    }
 }
