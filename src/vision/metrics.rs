@@ -96,14 +96,20 @@ pub fn coarse_blobs(ch: &Channel, factor: usize) -> Blobs {
 /// Centres of the blobs the path never touches, largest first.
 pub fn blobs_off_path(blobs: &Blobs, path: &[P2], _factor: usize) -> Vec<P2> {
     let f = blobs.factor as f64;
-    let mut touched = std::collections::HashSet::new();
+    // Labels run 1..=last blob's label; a flag per label (a hash set of them cost more than
+    // the census itself).
+    let labels = blobs.list.iter().map(|b| b.label).max().unwrap_or(0) as usize + 1;
+    let mut touched = vec![false; labels];
     for p in path.iter().step_by(2) {
         let (cx, cy) = ((p.x / f).round() as i64, (p.y / f).round() as i64);
         for dy in -1..=1 {
             for dx in -1..=1 {
                 let (x, y) = (cx + dx, cy + dy);
                 if x >= 0 && y >= 0 && (x as usize) < blobs.gw && (y as usize) < blobs.gh {
-                    touched.insert(blobs.labels[y as usize * blobs.gw + x as usize]);
+                    let label = blobs.labels[y as usize * blobs.gw + x as usize] as usize;
+                    if label < labels {
+                        touched[label] = true;
+                    }
                 }
             }
         }
@@ -111,7 +117,7 @@ pub fn blobs_off_path(blobs: &Blobs, path: &[P2], _factor: usize) -> Vec<P2> {
     blobs
         .list
         .iter()
-        .filter(|b| !touched.contains(&b.label))
+        .filter(|b| !touched[b.label as usize])
         .map(|b| b.centre)
         .collect()
 }
