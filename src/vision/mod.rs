@@ -422,6 +422,12 @@ fn build(
             V2::new(1.0, 0.0)
         }
     };
+    let (wx, wy) = (image.width() as f64 - 1.0, image.height() as f64 - 1.0);
+    let in_view = |s: f64, p: P2| {
+        let past_end = !(0.0..=px_len).contains(&s);
+        let on_border = p.x < 2.0 || p.y < 2.0 || p.x > wx - 2.0 || p.y > wy - 2.0;
+        (!(past_end && on_border)).then_some(p)
+    };
     let count = std::cell::Cell::new(0usize);
     let too_many = std::cell::Cell::new(None::<P2>);
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
@@ -436,8 +442,12 @@ fn build(
         let f1 = |t: f64| pp.at(s1 + t) - half;
         let f2 = |t: f64| pp.at(s2 + t) - half;
         let dirs = (dir_px(s1), dir_px(s2));
+        // The same for the depth, but nothing past an end of the midline on the image border
+        // (the rope runs on out of view there; past a free end the end point is the tip).
+        let g1 = |t: f64| in_view(s1 + t, f1(t));
+        let g2 = |t: f64| in_view(s2 + t, f2(t));
         if let Some(d) = depth
-            && let Some(first) = over_under::first_over_by_depth(d, width, &f1, &f2, dirs)
+            && let Some(first) = over_under::first_over_by_depth(d, width, &g1, &g2, dirs)
         {
             return Ok(first);
         }

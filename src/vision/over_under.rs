@@ -49,21 +49,25 @@ fn window(width: f64, a: V2, b: V2) -> (f64, f64) {
 }
 
 /// `Some(true)` when the first strand is over, by depth; `None` when the depth says nothing.
+/// The strands give `None` where there is nothing to sample: past an end of the midline on
+/// the image border, a crossing next to the border is judged from the side of it in view (the
+/// end point, sampled again and again, would outweigh the rest, and the midline meets the
+/// border where it was extrapolated to, which may be on the rope's edge, reading the table).
 pub fn first_over_by_depth(
     depth: &DepthMap,
     width: f64,
-    first: &dyn Fn(f64) -> P2,
-    second: &dyn Fn(f64) -> P2,
+    first: &dyn Fn(f64) -> Option<P2>,
+    second: &dyn Fn(f64) -> Option<P2>,
     dirs: (V2, V2),
 ) -> Option<bool> {
     let (near, far) = window(width, dirs.0, dirs.1);
-    let mean = |f: &dyn Fn(f64) -> P2| {
+    let mean = |f: &dyn Fn(f64) -> Option<P2>| {
         let (mut s, mut n) = (0.0f64, 0usize);
         let steps = 6;
         for k in 0..=steps {
             let t = near + (far - near) * k as f64 / steps as f64;
             for sgn in [-1.0, 1.0] {
-                if let Some(v) = depth.sample(f(sgn * t)) {
+                if let Some(v) = f(sgn * t).and_then(|p| depth.sample(p)) {
                     s += v as f64;
                     n += 1;
                 }
