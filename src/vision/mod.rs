@@ -414,8 +414,9 @@ fn build(
     } else {
         1.0
     };
-    let dir_px = |s: f64| {
-        let d = pp.at(s + 1.0) - pp.at(s - 1.0);
+    // The midline's direction at `s`, over `h` px of arc either side.
+    let dir_px = |s: f64, h: f64| {
+        let d = pp.at(s + h) - pp.at(s - h);
         if d.norm() > 1e-9 {
             d / d.norm()
         } else {
@@ -423,11 +424,19 @@ fn build(
         }
     };
     let (wx, wy) = (image.width() as f64 - 1.0, image.height() as f64 - 1.0);
-    let in_view = |s: f64, p: P2| {
-        let past_end = !(0.0..=px_len).contains(&s);
-        let on_border = p.x < 2.0 || p.y < 2.0 || p.x > wx - 2.0 || p.y > wy - 2.0;
-        (!(past_end && on_border)).then_some(p)
+    let on_border = |p: P2| p.x < 2.0 || p.y < 2.0 || p.x > wx - 2.0 || p.y > wy - 2.0;
+    // Where the midline meets the image border, its last width and a half was extrapolated
+    // to the border, not measured, and may run along the rope's edge: the depth is not
+    // sampled there, nor past the end (a free end's last point is the rope's tip, kept).
+    let lead = |p: Option<&P2>| {
+        if p.is_some_and(|&p| on_border(p)) {
+            1.5 * width
+        } else {
+            0.0
+        }
     };
+    let (lo, hi) = (lead(pixel_path.first()), px_len - lead(pixel_path.last()));
+    let in_view = |s: f64, p: P2| (lo..=hi).contains(&s).then_some(p);
     let count = std::cell::Cell::new(0usize);
     let too_many = std::cell::Cell::new(None::<P2>);
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
@@ -441,13 +450,25 @@ fn build(
         let half = V2::new(0.5, 0.5);
         let f1 = |t: f64| pp.at(s1 + t) - half;
         let f2 = |t: f64| pp.at(s2 + t) - half;
-        let dirs = (dir_px(s1), dir_px(s2));
-        // The same for the depth, but nothing past an end of the midline on the image border
-        // (the rope runs on out of view there; past a free end the end point is the tip).
+        let dirs = (dir_px(s1, 1.0), dir_px(s2, 1.0));
+        // The depth's window is set by the crossing angle, at the meeting or, when more than
+        // twice as wide, over a rope width either side: where the midlines meet at a shallow
+        // angle inside a crossing they pass through together (one bent onto the other where
+        // the tracker joined it), the angle right at the meeting understates the angle
+        // between the strands, and the samples would be taken too far out, past where the
+        // over strand is lifted.
+        let spread = (dir_px(s1, width), dir_px(s2, width));
+        let sin = |d: (V2, V2)| crate::geometry::cross2(&d.0, &d.1).abs();
+        let wide = if sin(spread) > 2.0 * sin(dirs) {
+            spread
+        } else {
+            dirs
+        };
+        // The same for the depth, but not on the midline's stretches into the border.
         let g1 = |t: f64| in_view(s1 + t, f1(t));
         let g2 = |t: f64| in_view(s2 + t, f2(t));
         if let Some(d) = depth
-            && let Some(first) = over_under::first_over_by_depth(d, width, &g1, &g2, dirs)
+            && let Some(first) = over_under::first_over_by_depth(d, width, &g1, &g2, wide)
         {
             return Ok(first);
         }

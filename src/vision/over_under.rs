@@ -49,10 +49,10 @@ fn window(width: f64, a: V2, b: V2) -> (f64, f64) {
 }
 
 /// `Some(true)` when the first strand is over, by depth; `None` when the depth says nothing.
-/// The strands give `None` where there is nothing to sample: past an end of the midline on
-/// the image border, a crossing next to the border is judged from the side of it in view (the
-/// end point, sampled again and again, would outweigh the rest, and the midline meets the
-/// border where it was extrapolated to, which may be on the rope's edge, reading the table).
+/// The strands give `None` where there is nothing to sample: near and past an end of the
+/// midline on the image border, a crossing next to the border is judged from the side of it
+/// in view (the end point, sampled again and again, would outweigh the rest, and the midline
+/// is extrapolated to the border there, maybe along the rope's edge, reading the table).
 pub fn first_over_by_depth(
     depth: &DepthMap,
     width: f64,
