@@ -31,15 +31,25 @@ pub fn app(ctx: &egui::Context, mode: Mode, initial: knotwork::gui::Connector) -
     )
 }
 
-/// The workbench connected to the test cell (the Figure 2 rope), in `mode`, 1360×860.
+/// The workbench connected to the test cell (the Figure 2 rope), in `mode`, 1360×860. Draws
+/// nothing: needs no GPU.
 pub fn harness(mode: Mode, log: &Log) -> Harness<'static, WorkbenchApp> {
+    harness_with(mode, log, false)
+}
+
+/// [`harness`] rendering through wgpu, for snapshots (needs a Vulkan adapter such as
+/// lavapipe: see `tests/gui_snapshots.rs`).
+pub fn rendered_harness(mode: Mode, log: &Log) -> Harness<'static, WorkbenchApp> {
+    harness_with(mode, log, true)
+}
+
+fn harness_with(mode: Mode, log: &Log, rendered: bool) -> Harness<'static, WorkbenchApp> {
     let ctx = egui::Context::default();
     let app = app(&ctx, mode, connector(log.clone()));
-    let builder = Harness::builder().with_size(Vec2::new(1360.0, 860.0));
-    // Snapshot runs render through wgpu (a Vulkan adapter such as lavapipe); the default
-    // run needs no GPU and draws nothing.
-    #[cfg(feature = "snapshots")]
-    let builder = builder.wgpu();
+    let mut builder = Harness::builder().with_size(Vec2::new(1360.0, 860.0));
+    if rendered {
+        builder = builder.wgpu();
+    }
     let mut h = builder.build_ui_state(|ui, app: &mut WorkbenchApp| app.draw(ui), app);
     settle(&mut h);
     h
