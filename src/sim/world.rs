@@ -420,7 +420,6 @@ impl World {
         let ei = spec.bending_stiffness;
         let mu_table = spec.friction_table;
         let r = spec.diameter / 2.0;
-        let d = spec.diameter;
         let l = self.rope.rest;
         let g = self.params.gravity;
         // Bending compliance α̃ = α / h², α = l³ / EI (see rope.rs).
@@ -459,10 +458,7 @@ impl World {
             }
         }
         self.loose.iter_mut().for_each(|l| *l = false);
-        // Candidates: capsules that can touch within this substep.
-        let min_gap = ((1.6 * d / l).ceil() as usize + 1).max(2);
-        self.grid
-            .gather(&rope.x, &rope.x_prev, min_gap, l + 1.5 * d, 1.5 * d);
+        gather_candidates(&mut self.grid, rope);
         rope.reset_lambdas();
         self.table_push.iter_mut().for_each(|p| *p = 0.0);
         // Rope resting on the table top: its weight's drop of this substep (g h²) is the table's
@@ -888,6 +884,14 @@ impl World {
     }
 }
 
+/// Contact candidates: the capsules that can touch within this substep, from where they were
+/// at its start (`x_prev`) to where they are predicted (`x`).
+fn gather_candidates(grid: &mut Grid, rope: &Rope) {
+    let (d, l) = (rope.spec.diameter, rope.rest);
+    let min_gap = ((1.6 * d / l).ceil() as usize + 1).max(2);
+    grid.gather(&rope.x, &rope.x_prev, min_gap, l + 1.5 * d, 1.5 * d);
+}
+
 /// A random smooth path for the rope: from a pin 2 cm outside a table edge, onto the table and in along a curve of random, smoothly varying curvature that stays inside
 /// the camera's view with a margin and never comes near itself.
 fn random_path(
@@ -1019,10 +1023,7 @@ mod tests {
             world.stuck[i] = true;
             world.rope.w[i] = 0.0;
         }
-        let l = world.rope.rest;
-        let min_gap = ((1.6 * d / l).ceil() as usize + 1).max(2);
-        let x = world.rope.x.clone();
-        world.grid.gather(&x, &x, min_gap, l + 1.5 * d, 1.5 * d);
+        gather_candidates(&mut world.grid, &world.rope);
         assert!(world.worst_overlap() > 0.25 * d);
         world.finish_contacts();
         assert!(
