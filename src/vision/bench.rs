@@ -299,10 +299,16 @@ impl Recipe {
         let renderer = Renderer::new(cam.clone(), self.options);
         let frame = renderer.render_rope(&self.centre, self.diameter, self.colour);
         let truth_pixels = self.centre.iter().filter_map(|p| cam.project(p)).collect();
+        // Whole millimetres, as a depth camera gives them and as `--save` and `knotwork render`
+        // write them: a saved failure traces as it was scored.
         let depth = super::DepthMap {
             width: frame.width() as usize,
             height: frame.height() as usize,
-            data: frame.depth.clone(),
+            data: frame
+                .depth
+                .iter()
+                .map(|d| (d * 1000.0).round() / 1000.0)
+                .collect(),
         };
         Sample {
             rgb: frame.rgb,
