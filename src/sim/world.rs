@@ -781,13 +781,10 @@ impl World {
     /// friction holds: the stuck particles of every pair still overlapping by more than
     /// `over`, and of the segments next to them, come loose for the rest of the solve.
     fn unstick_pressed(&mut self, over: f64) {
-        let d = self.diameter();
         let n = self.rope.x.len();
-        let x = &self.rope.x;
         let mut loose = Vec::new();
-        for p in &self.grid.pairs {
-            let (i, j) = (p.a as usize, p.b as usize);
-            if d - segment_distance(&x[i], &x[i + 1], &x[j], &x[j + 1]) > over {
+        for (i, j, overlap) in self.pair_overlaps() {
+            if overlap > over {
                 for k in [i, j] {
                     loose.extend(k.saturating_sub(1)..(k + 3).min(n));
                 }
@@ -805,16 +802,21 @@ impl World {
 
     /// The deepest overlap of two capsules among the contact candidates (m; 0 when none).
     fn worst_overlap(&self) -> f64 {
+        self.pair_overlaps().map(|(_, _, o)| o).fold(0.0, f64::max)
+    }
+
+    /// Each contact candidate's segments and overlap (m; negative when apart).
+    fn pair_overlaps(&self) -> impl Iterator<Item = (usize, usize, f64)> + '_ {
         let d = self.diameter();
         let x = &self.rope.x;
-        self.grid
-            .pairs
-            .iter()
-            .map(|p| {
-                let (i, j) = (p.a as usize, p.b as usize);
-                d - segment_distance(&x[i], &x[i + 1], &x[j], &x[j + 1])
-            })
-            .fold(0.0, f64::max)
+        self.grid.pairs.iter().map(move |p| {
+            let (i, j) = (p.a as usize, p.b as usize);
+            (
+                i,
+                j,
+                d - segment_distance(&x[i], &x[i + 1], &x[j], &x[j + 1]),
+            )
+        })
     }
 
     /// Free rope a little below the table top (a correction of micrometres after a length
