@@ -155,3 +155,43 @@ fn vision_rendered_free_end_lying_on_a_strand_crosses_it() {
     // track stopped there as lost.
     seed1_exact(&[86, 145, 425], "free end on a strand");
 }
+
+#[test]
+fn vision_rendered_wide_ropes_are_traced_binned_as_well_as_at_full_resolution() {
+    // The benchmark's easy ropes (seed 7, 0–2 crossings) seen by cameras with two and three
+    // times the resolution, so the ropes are 7–25 px wide: those estimated 10 px or wider are
+    // traced on 2×2 or 3×3-binned pixels, and must come out as right as at 640×480, the
+    // contour error in table terms no worse (RMS in pixels scales with the camera).
+    use knotwork::camera::Camera;
+    use knotwork::vision::{self, Calibration};
+    for (scale, count) in [(2u32, 6), (3, 3)] {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (mut outs, mut crossings, mut binned) = (Vec::new(), 0, 0);
+        for i in 0..count {
+            let cam = Camera::overhead(640 * scale, 480 * scale, 0.9);
+            let r = bench::make_recipe(&mut rng, i, i % 3).expect("a sample");
+            let s = r.render_with(cam.clone());
+            crossings += s.truth.crossings.len();
+            let t = vision::trace(&s.rgb, Some(&s.depth), &Calibration::from_camera(&cam));
+            let bin = t.as_ref().map_or(0, |t| t.bin);
+            binned += usize::from(bin > 1);
+            let o = bench::score(&s, true);
+            eprintln!(
+                "×{scale} {i} {} bin {bin} truth {:?} traced {} err {:?}",
+                s.preset,
+                s.truth.gauss_code(),
+                o.code,
+                o.error
+            );
+            outs.push(o);
+        }
+        let r = bench::summarise(&outs, 7, crossings);
+        eprintln!("×{scale}: {r:?}");
+        assert!(
+            binned * 2 >= count,
+            "×{scale}: only {binned} of {count} binned"
+        );
+        assert!(r.gauss_exact_rate >= 0.8, "×{scale}: {r:?}");
+        assert!(r.contour_rms_px <= 0.5 * scale as f64, "×{scale}: {r:?}");
+    }
+}

@@ -295,7 +295,11 @@ pub fn make_recipe(rng: &mut ChaCha8Rng, index: usize, target: usize) -> Option<
 impl Recipe {
     /// Renders the recipe with the simulated camera.
     pub fn render(self) -> Sample {
-        let cam = Camera::default();
+        self.render_with(Camera::default())
+    }
+
+    /// [`Recipe::render`] through another camera (a finer one shows the rope wider).
+    pub fn render_with(self, cam: Camera) -> Sample {
         let renderer = Renderer::new(cam.clone(), self.options);
         let frame = renderer.render_rope(&self.centre, self.diameter, self.colour);
         let truth_pixels = self.centre.iter().filter_map(|p| cam.project(p)).collect();

@@ -44,6 +44,9 @@ pub struct Traced {
     pub warnings: Vec<String>,
     /// Wall-clock time of `trace`, milliseconds.
     pub ms: f64,
+    /// The image was traced on `bin`×`bin`-binned pixels (1: at full resolution); the
+    /// midline and width above are in image pixels either way.
+    pub bin: usize,
 }
 
 /// Why an image could not be traced.
@@ -97,6 +100,12 @@ pub enum VisionError {
 /// The most crossings a trace may have before it is refused as implausible. The paper's knots
 /// have at most 8; the rendered benchmark has up to 10.
 pub const MAX_CROSSINGS: usize = 24;
+
+/// A rope is traced on `bin`×`bin`-binned pixels, `bin` up to 3, when it is still this wide
+/// (px) binned ([`threshold::Coarse::width_estimate`] says how wide it is). The rendered
+/// benchmark's ropes are 3.5–8.5 px (estimated at most 8.6), so they are traced at full
+/// resolution; the real photos' are 10–16 px (estimated 10.4–15.8), traced 2×2 or 3×3.
+pub const BINNED_WIDTH_PX: f64 = 5.0;
 
 /// Options of [`trace_with`].
 #[derive(Clone, Debug, Default)]
@@ -153,17 +162,30 @@ pub fn trace_with(
     options: &TraceOptions,
 ) -> Result<Traced, VisionError> {
     let t0 = Instant::now();
-    let ch = Channel::new(image);
+    let (iw, ih) = (image.width() as usize, image.height() as usize);
     if let Some(d) = depth
-        && (d.width != ch.width || d.height != ch.height)
+        && (d.width != iw || d.height != ih)
     {
         return Err(VisionError::DepthSize {
             got_w: d.width,
             got_h: d.height,
-            want_w: ch.width,
-            want_h: ch.height,
+            want_w: iw,
+            want_h: ih,
         });
     }
+    let coarse = threshold::Coarse::new(image);
+    // A wide rope is traced on binned pixels (2×2 or 3×3 averaged into one), chosen so that
+    // it is still `BINNED_WIDTH_PX` or more across: the tracker follows that as well as the
+    // rendered benchmark's 3.5–8.5 px ropes, at a quarter or a ninth of the pixels and a half
+    // or a third of the midline points. The midline comes back to image pixels through
+    // `to_image`; everything after tracking works at full resolution.
+    let bin = coarse
+        .width_estimate()
+        .map_or(1, |w| ((w / BINNED_WIDTH_PX).floor() as usize).clamp(1, 3));
+    let ch = Channel::binned(image, coarse, bin);
+    let scale = bin as f64;
+    // Tracker coordinates (channel pixel centres at integers) to image ones (likewise).
+    let to_image = |p: P2| P2::new(scale * p.x, scale * p.y) + V2::repeat(0.5 * (scale - 1.0));
     let blobs = metrics::coarse_blobs(&ch, 4);
     if blobs.is_empty() {
         return Err(VisionError::NoRope {
@@ -173,11 +195,12 @@ pub fn trace_with(
     let mut runs = border::border_runs(&ch, 2);
     let mut hinted = 0;
     if let Some(h) = options.standing_hint {
+        let h = P2::from((h - V2::repeat(0.5 * (scale - 1.0))).coords / scale);
         let radius = if options.standing_radius_px > 0.0 {
             options.standing_radius_px
         } else {
             60.0
-        };
+        } / scale;
         runs.sort_by(|a, b| (a.centre - h).norm().total_cmp(&(b.centre - h).norm()));
         hinted = runs
             .iter()
@@ -185,11 +208,8 @@ pub fn trace_with(
             .count();
     }
     if runs.is_empty() {
-        let b = &blobs[0];
-        return Err(VisionError::NoBorderStart {
-            u: b.centre.x,
-            v: b.centre.y,
-        });
+        let b = to_image(blobs[0].centre);
+        return Err(VisionError::NoBorderStart { u: b.x, v: b.y });
     }
     let mut warnings = Vec::new();
     // Without a hint, try the border runs (longest first) and keep the track that reaches a
@@ -222,21 +242,22 @@ pub fn trace_with(
         }
     }
     let Some(track) = best else {
-        let r = runs[0];
-        return Err(VisionError::NoBorderStart {
-            u: r.centre.x,
-            v: r.centre.y,
-        });
+        let r = to_image(runs[0].centre);
+        return Err(VisionError::NoBorderStart { u: r.x, v: r.y });
     };
+    let start = to_image(track.path[0]);
     if runs.len() > 1 {
         warnings.push(format!(
             "the rope meets the image border {} times; traced from ({:.0}, {:.0})",
             runs.len(),
-            track.path[0].x,
-            track.path[0].y
+            start.x,
+            start.y
         ));
     }
-    let others = metrics::blobs_off_path(&blobs, &track.path, 4);
+    let others: Vec<P2> = metrics::blobs_off_path(&blobs, &track.path, 4)
+        .into_iter()
+        .map(to_image)
+        .collect();
     if !others.is_empty() {
         warnings.push(format!(
             "{} other blob(s) ignored (largest near pixel ({:.0}, {:.0})); traced the one \
@@ -244,11 +265,12 @@ pub fn trace_with(
             others.len(),
             others[0].x,
             others[0].y,
-            track.path[0].x,
-            track.path[0].y
+            start.x,
+            start.y
         ));
     }
     if let Stop::Border(p) = track.stop {
+        let p = to_image(p);
         warnings.push(format!(
             "the rope leaves the image again near ({:.0}, {:.0}); the free end is out of view",
             p.x, p.y
@@ -256,20 +278,49 @@ pub fn trace_with(
     }
     // The tracker works with pixel centres at integer coordinates; the camera's pixel u
     // covers [u, u + 1), so its centre is at u + 0.5.
-    let mut path: Vec<P2> = track.path.iter().map(|p| p + V2::new(0.5, 0.5)).collect();
-    untangle(&mut path, track.width);
-    let traced = build(image, &ch, depth, calib, path, track.width, warnings, t0)?;
+    // A point on the binned channel's border is on the image's (bin · x + ½ would leave
+    // the standing end half a pixel inside).
+    let (cw, chh) = ((ch.width - 1) as f64, (ch.height - 1) as f64);
+    let (fw, fh) = ((iw - 1) as f64, (ih - 1) as f64);
+    let edge = |v: f64, last: f64, full_last: f64, mapped: f64| {
+        if v <= 0.0 {
+            0.0
+        } else if v >= last {
+            full_last
+        } else {
+            mapped
+        }
+    };
+    let mut path: Vec<P2> = track
+        .path
+        .iter()
+        .map(|&p| {
+            let q = to_image(p);
+            let q = P2::new(edge(p.x, cw, fw, q.x), edge(p.y, chh, fh, q.y));
+            q + V2::new(0.5, 0.5)
+        })
+        .collect();
+    let width = track.width * scale;
+    untangle(&mut path, width);
+    let mut traced = build(image, &ch, depth, calib, path, width, warnings, t0)?;
+    traced.bin = bin;
     match track.stop {
-        Stop::Lost(p) => Err(VisionError::TrackingLost {
-            u: p.x + 0.5,
-            v: p.y + 0.5,
-            partial: Some(Box::new(traced)),
-        }),
-        Stop::Retraced(p) => Err(VisionError::Retraced {
-            u: p.x + 0.5,
-            v: p.y + 0.5,
-            partial: Some(Box::new(traced)),
-        }),
+        Stop::Lost(p) => {
+            let p = to_image(p);
+            Err(VisionError::TrackingLost {
+                u: p.x + 0.5,
+                v: p.y + 0.5,
+                partial: Some(Box::new(traced)),
+            })
+        }
+        Stop::Retraced(p) => {
+            let p = to_image(p);
+            Err(VisionError::Retraced {
+                u: p.x + 0.5,
+                v: p.y + 0.5,
+                partial: Some(Box::new(traced)),
+            })
+        }
         _ => Ok(traced),
     }
 }
@@ -502,6 +553,7 @@ fn build(
         },
         warnings,
         ms: t0.elapsed().as_secs_f64() * 1e3,
+        bin: 1,
     })
 }
 
@@ -527,6 +579,7 @@ impl Traced {
             "gauss_code": self.graph.gauss_code(),
             "width_px": r(self.width_px),
             "over_under_from": self.over_under_source,
+            "bin": self.bin,
             "warnings": self.warnings,
             "ms": (self.ms * 1000.0).round() / 1000.0,
         })

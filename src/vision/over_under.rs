@@ -136,16 +136,21 @@ fn rgb_at(image: &RgbImage, p: P2) -> Option<[f32; 3]> {
     if p.x < 0.0 || p.y < 0.0 {
         return None;
     }
-    let (x, y) = (p.x.floor() as u32, p.y.floor() as u32);
-    if x + 1 >= image.width() || y + 1 >= image.height() {
+    // Truncation is the floor here (p ≥ 0), and a cast, where `f64::floor` is a library
+    // call on baseline x86-64; the pixels are read from the raw buffer, a row pair at a time.
+    let (x, y) = (p.x as usize, p.y as usize);
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    if x + 1 >= w || y + 1 >= h {
         return None;
     }
     let (tx, ty) = ((p.x - x as f64) as f32, (p.y - y as f64) as f32);
-    let (a, b) = (image.get_pixel(x, y).0, image.get_pixel(x + 1, y).0);
-    let (c, d) = (image.get_pixel(x, y + 1).0, image.get_pixel(x + 1, y + 1).0);
-    Some(std::array::from_fn(|k| {
-        let top = a[k] as f32 + (b[k] as f32 - a[k] as f32) * tx;
-        let bot = c[k] as f32 + (d[k] as f32 - c[k] as f32) * tx;
-        top + (bot - top) * ty
-    }))
+    let raw = image.as_raw();
+    let i = 3 * (y * w + x);
+    let (top, bottom) = (&raw[i..i + 6], &raw[i + 3 * w..i + 3 * w + 6]);
+    let lerp = |k: usize| {
+        let t = top[k] as f32 + (top[k + 3] as f32 - top[k] as f32) * tx;
+        let b = bottom[k] as f32 + (bottom[k + 3] as f32 - bottom[k] as f32) * tx;
+        t + (b - t) * ty
+    };
+    Some([lerp(0), lerp(1), lerp(2)])
 }

@@ -24,26 +24,40 @@ pub struct Channel {
     pub background: [u8; 3],
 }
 
-impl Channel {
-    /// Builds the channel and its threshold.
-    pub fn new(image: &RgbImage) -> Channel {
+/// The first pass over an image: the background colour, the colour distance at every `G`-th
+/// pixel of every `G`-th row, and the threshold from their histogram. It is enough to tell how
+/// wide the rope is ([`Coarse::width_estimate`]) before the full channel is computed, so the
+/// channel can be computed binned when the rope is wide.
+#[derive(Clone, Debug)]
+pub struct Coarse {
+    width: usize,
+    height: usize,
+    background: [u8; 3],
+    dist: Distance,
+    /// Coarse samples, `gw` a row.
+    samples: Vec<u8>,
+    gw: usize,
+    gh: usize,
+    threshold: f32,
+}
+
+/// The coarse pass samples every `G`-th pixel of every `G`-th row.
+const G: usize = 4;
+/// The full channel is computed in `T`×`T` tiles (of channel pixels).
+const T: usize = 8;
+
+impl Coarse {
+    pub fn new(image: &RgbImage) -> Coarse {
         let (w, h) = (image.width() as usize, image.height() as usize);
         let background = border_median(image);
         let raw = image.as_raw();
-        let mut data = vec![0u8; w * h];
         let dist = Distance::new(background);
-        // A coarse pass (every 4th pixel of every 4th row) gives the histogram for the
-        // threshold and says where the rope may be; the full-resolution channel is then
-        // computed only in 8×8 tiles near coarse pixels that are at least half-way to rope,
-        // about a tenth of the image for a rope, which is most of the time saved.
-        const G: usize = 4;
-        const T: usize = 8;
         let (gw, gh) = (w.div_ceil(G), h.div_ceil(G));
-        let mut coarse = vec![0u8; gw * gh];
+        let mut samples = vec![0u8; gw * gh];
         let mut hist = [0u32; 256];
         for gy in 0..gh {
             let row = &raw[3 * gy * G * w..3 * (gy * G + 1) * w];
-            let out = &mut coarse[gy * gw..(gy + 1) * gw];
+            let out = &mut samples[gy * gw..(gy + 1) * gw];
             dist.row::<G>(row, out);
             for &v in out.iter() {
                 hist[v as usize] += 1;
@@ -69,16 +83,92 @@ impl Channel {
             p50 + 6.0 * (p75 - p50).max(1.0)
         };
         let threshold = (otsu(&hist) as f32 + 0.5).max(gate.min(200.0));
+        Coarse {
+            width: w,
+            height: h,
+            background,
+            dist,
+            samples,
+            gw,
+            gh,
+            threshold,
+        }
+    }
+
+    /// The rope's width in pixels from the coarse samples alone, or `None` when they show no
+    /// rope: area over half the perimeter, the width of a long strip. The area is the count
+    /// of rope samples times `G²`. The perimeter is Cauchy–Crofton's: a curve of length `L`
+    /// meets lines `s` apart at angle θ `N_θ ≈ L·E|sin(φ − θ)| / s` times, so
+    /// `L ≈ (π/2)·mean_θ(s_θ·N_θ)`, with `N_θ` how often neighbouring samples change between
+    /// rope and background along rows and columns (`s = G`) and both diagonals (`s = G/√2`).
+    /// Four directions keep the error within ±4 % whichever way the rope runs (rows and
+    /// columns alone: −21 % to +11 %). So `w ≈ 2A/P = 16·G·count / (π·changes)`, diagonal
+    /// changes counted `1/√2`. Rope ends and noise specks pull it down a little; it only has
+    /// to tell a rope of 5 px from one of 10.
+    pub fn width_estimate(&self) -> Option<f64> {
+        let above = self.threshold.floor().clamp(0.0, 255.0) as u8;
+        // Rows of 0/1 rope flags, this one and the one above: sums of flags and of XORs of
+        // neighbours, which vectorise.
+        let gw = self.gw;
+        let (mut up, mut row) = (vec![0u8; gw], vec![0u8; gw]);
+        let (mut count, mut straight, mut diagonal) = (0usize, 0usize, 0usize);
+        let changes =
+            |a: &[u8], b: &[u8]| a.iter().zip(b).map(|(a, b)| (a ^ b) as u32).sum::<u32>() as usize;
+        for gy in 0..self.gh {
+            let samples = &self.samples[gy * gw..(gy + 1) * gw];
+            for (f, &v) in row.iter_mut().zip(samples) {
+                *f = (v > above) as u8;
+            }
+            count += row.iter().map(|&f| f as u32).sum::<u32>() as usize;
+            straight += changes(&row, &row[1..]);
+            if gy > 0 {
+                straight += changes(&row, &up);
+                diagonal += changes(&row, &up[1..]) + changes(&row[1..], &up);
+            }
+            std::mem::swap(&mut up, &mut row);
+        }
+        let changes = straight as f64 + diagonal as f64 * std::f64::consts::FRAC_1_SQRT_2;
+        (changes > 0.0).then(|| 16.0 * G as f64 * count as f64 / (std::f64::consts::PI * changes))
+    }
+}
+
+impl Channel {
+    /// Builds the channel and its threshold.
+    pub fn new(image: &RgbImage) -> Channel {
+        Channel::binned(image, Coarse::new(image), 1)
+    }
+
+    /// The channel of `image` with `bin`×`bin` pixels averaged into one (`bin` is 1, 2 or 3;
+    /// the last rows and columns are dropped when the size is not a multiple): channel pixel `(x, y)` is the
+    /// colour distance of the mean colour of image pixels `bin·x .. bin·x + bin` (likewise
+    /// in `y`), so its centre is at image pixel `bin·x + (bin − 1)/2`. `coarse` must be this
+    /// image's.
+    pub fn binned(image: &RgbImage, coarse: Coarse, bin: usize) -> Channel {
+        let bin = bin.clamp(1, 3);
+        let (w, h) = (coarse.width / bin, coarse.height / bin);
+        let raw = image.as_raw();
+        let iw = coarse.width;
+        let mut data = vec![0u8; w * h];
+        let (gw, gh, dist) = (coarse.gw, coarse.gh, &coarse.dist);
+        let threshold = coarse.threshold;
+        // The coarse pass says where the rope may be; the full-resolution channel is computed
+        // only in tiles near coarse samples that are at least half-way to rope, about a tenth
+        // of the image for a rope, which is most of the time saved.
         let (tw, th) = (w.div_ceil(T), h.div_ceil(T));
-        // The tiles holding a coarse pixel at least half-way to rope (an integer `v` is above
+        // The tiles holding a coarse sample at least half-way to rope (an integer `v` is above
         // `half` exactly when it is above ⌊half⌋) …
         let half = (threshold * 0.5).floor() as u8;
         let mut hot = vec![false; tw * th];
+        // A tile is `T·bin / G` coarse samples wide and high.
+        let per_tile = T * bin / G;
         for gy in 0..gh {
-            let hrow = &mut hot[(gy * G / T) * tw..(gy * G / T + 1) * tw];
-            // A tile is T / G coarse pixels wide (gw = ⌈w / G⌉, so ⌈gw / (T / G)⌉ = tw).
-            let row = &coarse[gy * gw..(gy + 1) * gw];
-            for (cells, hot) in row.chunks(T / G).zip(hrow.iter_mut()) {
+            let ty = gy / per_tile;
+            if ty >= th {
+                break;
+            }
+            let hrow = &mut hot[ty * tw..(ty + 1) * tw];
+            let row = &coarse.samples[gy * gw..(gy + 1) * gw];
+            for (cells, hot) in row.chunks(per_tile).zip(hrow.iter_mut()) {
                 *hot |= cells.iter().any(|&v| v > half);
             }
         }
@@ -96,6 +186,7 @@ impl Channel {
             }
         }
         // Each row of a tile row: the runs of active tiles, as one span each.
+        let mut sums: Vec<u16> = Vec::new();
         for ty in 0..th {
             let act = &active[ty * tw..(ty + 1) * tw];
             let mut tx = 0;
@@ -110,10 +201,16 @@ impl Channel {
                 }
                 let (x0, x1) = (t0 * T, (tx * T).min(w));
                 for y in ty * T..((ty + 1) * T).min(h) {
-                    dist.row::<1>(
-                        &raw[3 * (y * w + x0)..3 * (y * w + x1)],
-                        &mut data[y * w + x0..y * w + x1],
-                    );
+                    let out = &mut data[y * w + x0..y * w + x1];
+                    let span = |k: usize| {
+                        let r = (bin * y + k) * iw;
+                        &raw[3 * (r + bin * x0)..3 * (r + bin * x1)]
+                    };
+                    match bin {
+                        1 => dist.row::<1>(span(0), out),
+                        2 => dist.row_binned::<2>([span(0), span(1)], &mut sums, out),
+                        _ => dist.row_binned::<3>([span(0), span(1), span(2)], &mut sums, out),
+                    }
                 }
             }
         }
@@ -122,7 +219,7 @@ impl Channel {
             height: h,
             data,
             threshold,
-            background,
+            background: coarse.background,
         }
     }
 
@@ -137,7 +234,8 @@ impl Channel {
     }
 
     /// Bilinear value at a sub-pixel position (pixel centres at integer coordinates).
-    #[inline]
+    /// Always inlined: the tracker's edge searches call it in their inner loops.
+    #[inline(always)]
     pub fn sample(&self, p: P2) -> f32 {
         let (x, y) = (
             crate::geometry::floor_i64(p.x),
@@ -147,10 +245,9 @@ impl Channel {
         let (tx, ty) = ((p.x - fx) as f32, (p.y - fy) as f32);
         if x >= 0 && y >= 0 && x + 1 < self.width as i64 && y + 1 < self.height as i64 {
             let i = y as usize * self.width + x as usize;
-            let d = &self.data;
-            let a = d[i] as f32 + (d[i + 1] as f32 - d[i] as f32) * tx;
-            let b = d[i + self.width] as f32
-                + (d[i + self.width + 1] as f32 - d[i + self.width] as f32) * tx;
+            let (top, bottom) = (&self.data[i..i + 2], &self.data[i + self.width..][..2]);
+            let a = top[0] as f32 + (top[1] as f32 - top[0] as f32) * tx;
+            let b = bottom[0] as f32 + (bottom[1] as f32 - bottom[0] as f32) * tx;
             a + (b - a) * ty
         } else {
             let a = self.at(x, y) + (self.at(x + 1, y) - self.at(x, y)) * tx;
@@ -191,6 +288,7 @@ impl Channel {
 /// The colour difference from the background, split along the background's own colour
 /// direction (a pure brightening or darkening: shadows, uneven light) and across it (a
 /// different hue). Brightness changes count 0.3: a shadow on the table is not rope.
+#[derive(Clone, Debug)]
 struct Distance {
     b: [f32; 3],
     u: [f32; 3],
@@ -240,6 +338,56 @@ impl Distance {
                 r[i] = rgb[j] as f32;
                 g[i] = rgb[j + 1] as f32;
                 b[i] = rgb[j + 2] as f32;
+            }
+            let v = self.batch(&r, &g, &b);
+            o.copy_from_slice(&v[..o.len()]);
+        }
+    }
+
+    /// The channel values of `out.len()` pixels binned `K`×`K`: `rows` are the `K` RGB rows
+    /// (`K` pixels for each output), and each output is the distance of the `K²` pixels'
+    /// mean colour.
+    fn row_binned<const K: usize>(&self, rows: [&[u8]; K], sums: &mut Vec<u16>, out: &mut [u8]) {
+        let n = rows.iter().fold(out.len(), |n, r| n.min(r.len() / (3 * K)));
+        // The rows added first, element by element (contiguous: vector adds), …
+        sums.clear();
+        sums.extend(rows[0][..3 * K * n].iter().map(|&a| a as u16));
+        for row in &rows[1..] {
+            for (s, &a) in sums.iter_mut().zip(&row[..3 * K * n]) {
+                *s += a as u16;
+            }
+        }
+        // … then each output's `K` columns of each channel.
+        let scale = 1.0 / (K * K) as f32;
+        let mean = |s: &[u16], k: usize| {
+            let mut t = 0u16;
+            for c in 0..K {
+                t += s[k + 3 * c];
+            }
+            t as f32 * scale
+        };
+        let whole = n / LANES;
+        let (head, tail) = out[..n].split_at_mut(whole * LANES);
+        for (s, o) in sums
+            .chunks_exact(3 * K * LANES)
+            .zip(head.chunks_exact_mut(LANES))
+        {
+            let (mut r, mut g, mut b) = ([0f32; LANES], [0f32; LANES], [0f32; LANES]);
+            for i in 0..LANES {
+                r[i] = mean(s, 3 * K * i);
+                g[i] = mean(s, 3 * K * i + 1);
+                b[i] = mean(s, 3 * K * i + 2);
+            }
+            o.copy_from_slice(&self.batch(&r, &g, &b));
+        }
+        let base = 3 * K * whole * LANES;
+        for (k0, o) in tail.chunks_mut(LANES).enumerate() {
+            let (mut r, mut g, mut b) = ([0f32; LANES], [0f32; LANES], [0f32; LANES]);
+            for i in 0..o.len() {
+                let k = base + 3 * K * (k0 * LANES + i);
+                r[i] = mean(sums, k);
+                g[i] = mean(sums, k + 1);
+                b[i] = mean(sums, k + 2);
             }
             let v = self.batch(&r, &g, &b);
             o.copy_from_slice(&v[..o.len()]);
@@ -387,5 +535,74 @@ mod tests {
         assert_eq!(c.background, [20, 30, 40]);
         assert!(c.at(10, 5) > 100.0, "{}", c.at(10, 5));
         assert!(c.inside_px(10, 5) && !c.inside_px(3, 3));
+    }
+
+    /// A dark table with a bright rope: two loops, circles of radius 150 and 90 px, `width`
+    /// px across (pixels whose centre is within `width / 2` of the circles).
+    fn rope_image(width: f64, w: u32, h: u32) -> RgbImage {
+        let mut img = RgbImage::from_pixel(w, h, image::Rgb([30, 28, 25]));
+        let (cx, cy) = (w as f64 * 0.4, h as f64 * 0.5);
+        for y in 0..h {
+            for x in 0..w {
+                let r = |ox: f64, oy: f64| (x as f64 - ox).hypot(y as f64 - oy);
+                if (r(cx, cy) - 150.0).abs() <= width / 2.0
+                    || (r(cx + 270.0, cy) - 90.0).abs() <= width / 2.0
+                {
+                    img.put_pixel(x, y, image::Rgb([230, 120, 150]));
+                }
+            }
+        }
+        img
+    }
+
+    #[test]
+    fn coarse_width_estimate_is_the_rope_width() {
+        // Curved rope, from 4 px (the coarse samples are 4 px apart) to 24 px: within 8 %
+        // (measured: +7 % at 4 and 5 px, within 6 % from 6 px up).
+        // (A short straight piece aliases with the sample grid: a 6 px line along a row is
+        // seen on one or two rows of samples, and its estimate is 4.2 px.)
+        for width in [4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 12.0, 15.0, 18.0, 24.0] {
+            let est = Coarse::new(&rope_image(width, 800, 600))
+                .width_estimate()
+                .expect("rope seen");
+            assert!(
+                (est - width).abs() <= 0.08 * width,
+                "width {width}: estimated {est:.2}"
+            );
+        }
+        let empty = RgbImage::from_pixel(64, 48, image::Rgb([30, 28, 25]));
+        assert_eq!(Coarse::new(&empty).width_estimate(), None);
+    }
+
+    #[test]
+    fn binned_channel_is_the_distance_of_the_mean_colour() {
+        // Odd sizes drop the last rows and columns; a binned pixel straddling the rope's edge
+        // has the distance of the mean colour of the pixels it bins.
+        let img = rope_image(12.0, 641, 481);
+        let full = Channel::new(&img);
+        for bin in [2usize, 3] {
+            let c = Channel::binned(&img, Coarse::new(&img), bin);
+            assert_eq!((c.width, c.height), (641 / bin, 481 / bin));
+            assert_eq!(c.threshold, full.threshold);
+            let dist = Distance::new(full.background);
+            // (100, 240) straddles the ring's outer edge for both bins.
+            for (y, x) in [(240usize, 100usize), (235, 60), (100, 90), (20, 20)] {
+                let (bx, by) = (x / bin, y / bin);
+                let mut sum = [0u32; 3];
+                for yy in by * bin..(by + 1) * bin {
+                    for xx in bx * bin..(bx + 1) * bin {
+                        let p = img.get_pixel(xx as u32, yy as u32).0;
+                        for k in 0..3 {
+                            sum[k] += p[k] as u32;
+                        }
+                    }
+                }
+                let n = (bin * bin) as f32;
+                let mean = sum.map(|v| [v as f32 / n; LANES]);
+                let want = dist.batch(&mean[0], &mean[1], &mean[2])[0];
+                let got = c.data[by * c.width + bx];
+                assert_eq!(got, want, "bin {bin} at image ({x}, {y})");
+            }
+        }
     }
 }

@@ -1204,12 +1204,28 @@ fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
             continue;
         }
         let (a, b) = (out[n - 2], out[n - 1]);
+        let reach = (b - a).norm();
         let mut k = n - 2;
         while k >= 2 {
             if arc[n - 2] - arc[k - 1] > max_len {
                 break;
             }
             let (c, d) = (out[k - 2], out[k - 1]);
+            // Every point within arc `gap` of `d` is farther than `reach` from `a`, so no
+            // piece lying wholly within that arc can meet `ab`: skip those pieces at once.
+            // (Without this the search costs a box test per point of arc, and the
+            // loop-length window is four widths of arc behind every new point.)
+            let gap = (d - a).norm() - reach - 1e-9;
+            if gap > 0.0 {
+                // Piece `j` runs from point `j - 2`; arc is non-decreasing, so the pieces
+                // starting after the last point at or before `limit` are the ones skipped.
+                let limit = arc[k - 1] - gap;
+                let j = arc[..k - 1].partition_point(|&s| s <= limit) + 1;
+                if j < k {
+                    k = j;
+                    continue;
+                }
+            }
             // Boxes that do not overlap cannot intersect: most pieces are far from `ab`.
             let apart = c.x.max(d.x) < a.x.min(b.x)
                 || c.x.min(d.x) > a.x.max(b.x)
@@ -1281,4 +1297,70 @@ fn bending(a: P2, da: V2, b: P2, db: V2) -> f64 {
             t * t
         })
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// The loop cut without the skip: every piece within the window gets the box test.
+    fn remove_small_loops_plain(path: Vec<P2>, max_len: f64) -> Vec<P2> {
+        let mut out: Vec<P2> = Vec::new();
+        let mut arc: Vec<f64> = Vec::new();
+        let push = |out: &mut Vec<P2>, arc: &mut Vec<f64>, p: P2| {
+            let a = match (out.last(), arc.last()) {
+                (Some(q), Some(s)) => s + (p - q).norm(),
+                _ => 0.0,
+            };
+            out.push(p);
+            arc.push(a);
+        };
+        for p in path {
+            push(&mut out, &mut arc, p);
+            let n = out.len();
+            if n < 4 {
+                continue;
+            }
+            let (a, b) = (out[n - 2], out[n - 1]);
+            let mut k = n - 2;
+            while k >= 2 && arc[n - 2] - arc[k - 1] <= max_len {
+                let (c, d) = (out[k - 2], out[k - 1]);
+                if let Some((_, t)) = crate::geometry::segment_intersection(&c, &d, &a, &b) {
+                    let q = a + (b - a) * t;
+                    out.truncate(k - 1);
+                    arc.truncate(k - 1);
+                    push(&mut out, &mut arc, q);
+                    push(&mut out, &mut arc, b);
+                    break;
+                }
+                k -= 1;
+            }
+        }
+        out
+    }
+
+    proptest! {
+        /// Skipping the pieces that cannot reach the new piece changes nothing: the same loops
+        /// are cut, on wandering paths with steps of any length (tracker paths step 0.6 px,
+        /// chords and end caps step further).
+        #[test]
+        fn loop_cut_with_skips_equals_the_plain_search(
+            steps in prop::collection::vec((0.0f64..std::f64::consts::TAU, 0.05f64..6.0), 4..300),
+            max_len in 2.0f64..80.0,
+        ) {
+            let mut p = P2::new(0.0, 0.0);
+            let mut heading = 0.0f64;
+            let mut path = vec![p];
+            for (turn, len) in steps {
+                heading += 0.6 * (turn - std::f64::consts::PI);
+                p += V2::new(heading.cos(), heading.sin()) * len;
+                path.push(p);
+            }
+            prop_assert_eq!(
+                remove_small_loops(path.clone(), max_len),
+                remove_small_loops_plain(path, max_len)
+            );
+        }
+    }
 }
