@@ -236,9 +236,15 @@ impl<'a> Tracker<'a> {
     /// Where along `p + t·n` the channel crosses the threshold going outward, searching from
     /// `t = 0` outward up to `out` or inward up to `inn`.
     fn snap(&self, p: P2, n: V2, out: f64, inn: f64) -> Snap {
+        self.snap_from(p, self.ch.sample(p), n, out, inn)
+    }
+
+    /// [`Tracker::snap`] given the channel value at `p` (a section snaps both ways from one
+    /// point).
+    fn snap_from(&self, p: P2, at_p: f32, n: V2, out: f64, inn: f64) -> Snap {
         let th = self.ch.threshold;
         let step = 0.5;
-        let f0 = self.ch.sample(p) - th;
+        let f0 = at_p - th;
         if f0 > 0.0 {
             let (mut t, mut fp) = (0.0, f0);
             while t < out {
@@ -270,15 +276,16 @@ impl<'a> Tracker<'a> {
 
     /// The cross-section through `p` perpendicular to `d`, searching up to `reach` each way.
     fn section(&self, p: P2, d: V2, reach: f64) -> Option<Section> {
-        if !self.ch.inside(p) {
+        let at_p = self.ch.sample(p);
+        if at_p <= self.ch.threshold {
             return None;
         }
         let n = perp(d);
-        let l = match self.snap(p, n, reach, 0.0) {
+        let l = match self.snap_from(p, at_p, n, reach, 0.0) {
             Snap::At(q) => q,
             _ => return None,
         };
-        let r = match self.snap(p, -n, reach, 0.0) {
+        let r = match self.snap_from(p, at_p, -n, reach, 0.0) {
             Snap::At(q) => q,
             _ => return None,
         };
@@ -321,7 +328,13 @@ impl<'a> Tracker<'a> {
         for i in -4..=4 {
             let a = i as f64 * 1f64.to_radians();
             let dd = rot(base, a);
-            if let Some(s) = self.section(p, dd, reach).filter(ok) {
+            // The unturned section is the coarse sweep's best (rot by 0 is exact).
+            let s = if i == 0 {
+                Some(s0)
+            } else {
+                self.section(p, dd, reach).filter(ok)
+            };
+            if let Some(s) = s {
                 let w = s.width();
                 if best2.as_ref().is_none_or(|b| w < b.0) {
                     best2 = Some((w, s));
