@@ -276,6 +276,14 @@ impl Channel {
         self.at(x, y) > self.threshold
     }
 
+    /// Whether a point lies at least `inset` inside the image rectangle of pixel centres.
+    pub fn contains_inset(&self, p: P2, inset: f64) -> bool {
+        p.x >= inset
+            && p.y >= inset
+            && p.x <= (self.width - 1) as f64 - inset
+            && p.y <= (self.height - 1) as f64 - inset
+    }
+
     /// Whether a point lies inside the image rectangle (pixel centres span 0..w-1).
     pub fn contains(&self, p: P2) -> bool {
         p.x >= 0.0

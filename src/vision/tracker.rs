@@ -703,9 +703,14 @@ impl<'a> Tracker<'a> {
             let adv_left = (sec.l - m).dot(&sec.d) <= (sec.r - m).dot(&sec.d);
             let (e, nout) = if adv_left { (sec.l, nl) } else { (sec.r, -nl) };
             let w = self.w;
-            let snapped = self.snap(e + sec.d * h, nout, 0.45 * w + 1.0, 0.6 * w + 1.0);
+            let ahead = e + sec.d * h;
+            let snapped = self.snap(ahead, nout, 0.45 * w + 1.0, 0.6 * w + 1.0);
             let q = match snapped {
                 Snap::At(q) => q,
+                // The channel fades to background over the last half pixel of the image, so
+                // an edge stepping into that band finds no rope before the midline has left
+                // the image: that is the rope running out of view, not a blob or an end.
+                Snap::Gone if !self.ch.contains_inset(ahead, 0.5) => return Event::Border,
                 Snap::Open | Snap::Gone => return Event::Blob,
             };
             if adv_left {
