@@ -398,7 +398,8 @@ impl<'a> Tracker<'a> {
         let mut decisions: Vec<Decision> = Vec::new();
         let mut backtracks = 0usize;
         // The best finished track so far, with its untraced rope (pixels).
-        let mut best: Option<(i32, usize, Track)> = None;
+        // (rank, gap, track, touches: `usize::MAX` unless the track is whole.)
+        let mut best: Option<(i32, usize, Track, usize)> = None;
         // Set when going back ended the rope inside a blob: that attempt is finished as it is.
         let mut ended = false;
         loop {
@@ -502,15 +503,41 @@ impl<'a> Tracker<'a> {
             let tolerable = gap as f64 <= 3.0 * self.w * self.w + 20.0;
             let attempt_path = p.clone();
             let track = self.finish(p, stop, blobs.clone());
-            if rank == 2 && tolerable {
-                return Some((rank, gap, track, true));
-            }
-            let better = best
-                .as_ref()
-                .is_none_or(|b| rank > b.0 || rank == b.0 && gap < b.1);
+            // A whole track can still have taken two V turns where the strands cross (both
+            // passes of a crossing bent back into the arms on their own side): its two passes
+            // then touch there without crossing, which a rope lying on the table does not do
+            // away from its crossings. Such a track is kept, and the other choices near the
+            // touch tried first; the first whole track without a touch is the answer.
+            // (Two V turns take two passes of a blob: a track with fewer has none.)
+            let touches = if rank == 2 && tolerable {
+                let t = if track.blobs.len() < 2 {
+                    Vec::new()
+                } else {
+                    self.touches(&track.path)
+                };
+                if t.is_empty() {
+                    return Some((rank, gap, track, true));
+                }
+                t
+            } else {
+                Vec::new()
+            };
+            let whole = rank == 2 && tolerable;
+            let better = best.as_ref().is_none_or(|b| {
+                let bw = b.0 == 2 && b.3 != usize::MAX;
+                if whole != bw {
+                    return whole;
+                }
+                if whole {
+                    return touches.len() < b.3;
+                }
+                rank > b.0 || rank == b.0 && gap < b.1
+            });
             if better {
-                best = Some((rank, gap, track));
+                let t = if whole { touches.len() } else { usize::MAX };
+                best = Some((rank, gap, track, t));
             }
+            let missed = if whole { touches } else { missed };
             let target = decisions
                 .iter()
                 .enumerate()
@@ -530,7 +557,7 @@ impl<'a> Tracker<'a> {
                         None => ended = true,
                     }
                 }
-                _ => return best.map(|b| (b.0, b.1, b.2, false)),
+                _ => return best.map(|b| (b.0, b.1, b.2, b.3 != usize::MAX)),
             }
         }
     }
@@ -646,6 +673,127 @@ impl<'a> Tracker<'a> {
             }
         }
         (count, missed)
+    }
+
+    /// Where a whole track's passes touch without crossing: points of the midline within 1.3
+    /// widths of a stretch more than four widths of arc away, neither within 4.5 widths of a
+    /// crossing (an intersection of the midline with an odd number of them, itself included,
+    /// within 1.5 widths: a pair that close is weaving through one patch, not a crossing). Away from its crossings a
+    /// rope lying on the table keeps clear of its other strands, and its free end too.
+    fn touches(&self, path: &[P2]) -> Vec<P2> {
+        let w = self.w.max(2.0);
+        let n = path.len();
+        if n < 4 {
+            return Vec::new();
+        }
+        let mut cum = Vec::with_capacity(n);
+        let mut acc = 0.0;
+        for (k, p) in path.iter().enumerate() {
+            if k > 0 {
+                acc += (p - path[k - 1]).norm();
+            }
+            cum.push(acc);
+        }
+        // Points on a grid of 1.3-width cells (every other point: they are about a pixel
+        // apart), as linked lists from each cell.
+        let cell = 1.3 * w;
+        let gw = (self.ch.width as f64 / cell) as usize + 1;
+        let gh = (self.ch.height as f64 / cell) as usize + 1;
+        let key = |p: &P2| {
+            let cx = crate::geometry::floor_i64(p.x / cell).clamp(0, gw as i64 - 1);
+            let cy = crate::geometry::floor_i64(p.y / cell).clamp(0, gh as i64 - 1);
+            (cx, cy)
+        };
+        // A point goes on the grid once the query has moved four widths of arc past it, so
+        // the grid holds only points far enough back along the path.
+        let mut head = vec![u32::MAX; gw * gh];
+        let mut next = vec![u32::MAX; n];
+        let mut added = 0;
+        // The close pairs of points far apart along the path, and the intersections of the
+        // pieces next to the closest of them (every intersection of stretches more than four
+        // widths apart is next to such a pair; nearer ones are small loops, cut out).
+        let r2 = (1.3 * w) * (1.3 * w);
+        let x2 = (0.6 * w + 2.0) * (0.6 * w + 2.0);
+        let mut close: Vec<(usize, usize)> = Vec::new();
+        let mut xs: Vec<(usize, usize, P2)> = Vec::new();
+        for i in (0..n).step_by(2) {
+            while added < i && cum[added] + 4.0 * w < cum[i] {
+                let (cx, cy) = key(&path[added]);
+                let c = cy as usize * gw + cx as usize;
+                next[added] = head[c];
+                head[c] = added as u32;
+                added += 2;
+            }
+            let p = path[i];
+            let (cx, cy) = key(&p);
+            for y in (cy - 1).max(0)..=(cy + 1).min(gh as i64 - 1) {
+                for x in (cx - 1).max(0)..=(cx + 1).min(gw as i64 - 1) {
+                    let mut j = head[y as usize * gw + x as usize];
+                    while j != u32::MAX {
+                        let k = j as usize;
+                        j = next[k];
+                        let d2 = (path[k] - p).norm_squared();
+                        if d2 >= r2 {
+                            continue;
+                        }
+                        close.push((i, k));
+                        if d2 >= x2 {
+                            continue;
+                        }
+                        for a in i.saturating_sub(1)..(i + 1).min(n - 1) {
+                            for b in k.saturating_sub(1)..(k + 1).min(n - 1) {
+                                if xs.iter().any(|x| x.0 == a && x.1 == b) {
+                                    continue;
+                                }
+                                if let Some((t, _)) = crate::geometry::segment_intersection(
+                                    &path[a],
+                                    &path[a + 1],
+                                    &path[b],
+                                    &path[b + 1],
+                                ) {
+                                    xs.push((a, b, path[a] + (path[a + 1] - path[a]) * t));
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        // Long pieces (the first, from the border, and a last one out to it) can cross
+        // pieces with no point of theirs near: tested against every piece.
+        for a in 0..n - 1 {
+            if (path[a + 1] - path[a]).norm_squared() <= 4.0 {
+                continue;
+            }
+            for b in 0..n - 1 {
+                let (hi, lo) = (a.max(b), a.min(b));
+                if cum[lo + 1] + 4.0 * w >= cum[hi] || xs.iter().any(|x| x.0 == hi && x.1 == lo) {
+                    continue;
+                }
+                if let Some((t, _)) = crate::geometry::segment_intersection(
+                    &path[a],
+                    &path[a + 1],
+                    &path[b],
+                    &path[b + 1],
+                ) {
+                    xs.push((hi, lo, path[a] + (path[a + 1] - path[a]) * t));
+                }
+            }
+        }
+        let crossings: Vec<P2> = xs
+            .iter()
+            .filter(|a| xs.iter().filter(|b| (a.2 - b.2).norm() < 1.5 * w).count() % 2 == 1)
+            .map(|a| a.2)
+            .collect();
+        let clear = |p: P2| crossings.iter().all(|c| (c - p).norm() >= 4.5 * w);
+        let mut out: Vec<P2> = Vec::new();
+        for (i, k) in close {
+            let p = path[i];
+            if clear(p) && clear(path[k]) && out.iter().all(|q| (q - p).norm() >= 2.0 * w) {
+                out.push(p);
+            }
+        }
+        out
     }
 
     /// Empties the visit grid (after going back): the kept path is registered again on the
