@@ -1349,20 +1349,23 @@ fn hermite(path: &mut Vec<P2>, a: P2, da: V2, b: P2, db: V2) {
     }
 }
 
+/// Appends `p` to a polyline and its arc length (from the first point) to `arc`.
+fn push_with_arc(out: &mut Vec<P2>, arc: &mut Vec<f64>, p: P2) {
+    let a = match (out.last(), arc.last()) {
+        (Some(q), Some(s)) => s + (p - q).norm(),
+        _ => 0.0,
+    };
+    out.push(p);
+    arc.push(a);
+}
+
 /// Cuts out loops shorter than `max_len` pixels: a rope cannot cross itself within a few
 /// widths of arc, so such a loop is a tracking wobble, not a crossing.
 fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
     let mut out: Vec<P2> = Vec::with_capacity(path.len());
     // Arc length up to each point of `out`, kept alongside (no square roots in the search).
     let mut arc: Vec<f64> = Vec::with_capacity(path.len());
-    let push = |out: &mut Vec<P2>, arc: &mut Vec<f64>, p: P2| {
-        let a = match (out.last(), arc.last()) {
-            (Some(q), Some(s)) => s + (p - q).norm(),
-            _ => 0.0,
-        };
-        out.push(p);
-        arc.push(a);
-    };
+    let push = push_with_arc;
     for p in path {
         push(&mut out, &mut arc, p);
         let n = out.len();
@@ -1470,18 +1473,12 @@ mod tests {
     use super::*;
     use proptest::prelude::*;
 
-    /// The loop cut without the skip: every piece within the window gets the box test.
+    /// The loop cut without the skip or the box test: every piece within the window is
+    /// intersected with the new one.
     fn remove_small_loops_plain(path: Vec<P2>, max_len: f64) -> Vec<P2> {
         let mut out: Vec<P2> = Vec::new();
         let mut arc: Vec<f64> = Vec::new();
-        let push = |out: &mut Vec<P2>, arc: &mut Vec<f64>, p: P2| {
-            let a = match (out.last(), arc.last()) {
-                (Some(q), Some(s)) => s + (p - q).norm(),
-                _ => 0.0,
-            };
-            out.push(p);
-            arc.push(a);
-        };
+        let push = push_with_arc;
         for p in path {
             push(&mut out, &mut arc, p);
             let n = out.len();
