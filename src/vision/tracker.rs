@@ -1359,6 +1359,16 @@ fn push_with_arc(out: &mut Vec<P2>, arc: &mut Vec<f64>, p: P2) {
     arc.push(a);
 }
 
+/// Cuts the loop closed where the newest piece meets piece `k` (points `k - 2`, `k - 1`) at
+/// `q`: the points after `k - 2` go, and the path runs on through `q` to the newest point.
+fn cut_loop(out: &mut Vec<P2>, arc: &mut Vec<f64>, k: usize, q: P2) {
+    let Some(&b) = out.last() else { return };
+    out.truncate(k - 1);
+    arc.truncate(k - 1);
+    push_with_arc(out, arc, q);
+    push_with_arc(out, arc, b);
+}
+
 /// Cuts out loops shorter than `max_len` pixels: a rope cannot cross itself within a few
 /// widths of arc, so such a loop is a tracking wobble, not a crossing.
 fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
@@ -1401,11 +1411,7 @@ fn remove_small_loops(path: Vec<P2>, max_len: f64) -> Vec<P2> {
                 || c.y.max(d.y) < a.y.min(b.y)
                 || c.y.min(d.y) > a.y.max(b.y);
             if !apart && let Some((_, t)) = crate::geometry::segment_intersection(&c, &d, &a, &b) {
-                let q = a + (b - a) * t;
-                out.truncate(k - 1);
-                arc.truncate(k - 1);
-                push(&mut out, &mut arc, q);
-                push(&mut out, &mut arc, b);
+                cut_loop(&mut out, &mut arc, k, a + (b - a) * t);
                 break;
             }
             k -= 1;
@@ -1490,11 +1496,7 @@ mod tests {
             while k >= 2 && arc[n - 2] - arc[k - 1] <= max_len {
                 let (c, d) = (out[k - 2], out[k - 1]);
                 if let Some((_, t)) = crate::geometry::segment_intersection(&c, &d, &a, &b) {
-                    let q = a + (b - a) * t;
-                    out.truncate(k - 1);
-                    arc.truncate(k - 1);
-                    push(&mut out, &mut arc, q);
-                    push(&mut out, &mut arc, b);
+                    cut_loop(&mut out, &mut arc, k, a + (b - a) * t);
                     break;
                 }
                 k -= 1;
