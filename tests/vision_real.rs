@@ -87,3 +87,74 @@ fn vision_real_photos_have_the_crossings_where_they_are() {
         assert_eq!(t.graph.segment_count(), 2 * k + 1);
     }
 }
+
+/// The photos seen through other cameras: mirrored, turned a quarter, 25 % smaller and 30 %
+/// darker. Nothing in the tracker may depend on which way the rope leaves the image, how wide it
+/// is in pixels or how bright the light is, so each variant must trace as its photo does: every
+/// crossing found and DICE ≥ 0.94 against the mask transformed alike. (A stand-in for photos
+/// not seen: the same eight, but none of them as tuned.)
+#[test]
+fn vision_real_photos_trace_alike_mirrored_turned_smaller_and_darker() {
+    use image::{GrayImage, RgbImage, imageops};
+    let Some(dir) = folder() else { return };
+    let expected = [
+        (0, 1),
+        (7, 2),
+        (12, 2),
+        (17, 1),
+        (25, 3),
+        (38, 1),
+        (52, 2),
+        (65, 1),
+    ];
+    type Variant = fn(&RgbImage, &GrayImage) -> (RgbImage, GrayImage);
+    let variants: [(&str, Variant); 4] = [
+        ("mirrored", |i, m| {
+            (imageops::flip_horizontal(i), imageops::flip_horizontal(m))
+        }),
+        ("turned", |i, m| {
+            (imageops::rotate90(i), imageops::rotate90(m))
+        }),
+        ("smaller", |i, m| {
+            let (w, h) = (i.width() * 3 / 4, i.height() * 3 / 4);
+            let small = imageops::resize(i, w, h, imageops::FilterType::Triangle);
+            let mut mask = imageops::resize(m, w, h, imageops::FilterType::Triangle);
+            mask.pixels_mut()
+                .for_each(|p| p.0[0] = if p.0[0] >= 128 { 255 } else { 0 });
+            (small, mask)
+        }),
+        ("darker", |i, m| {
+            let mut dark = i.clone();
+            dark.pixels_mut()
+                .for_each(|p| p.0 = p.0.map(|c| (c as f32 * 0.7).round() as u8));
+            (dark, m.clone())
+        }),
+    ];
+    let mut report = Vec::new();
+    let mut failures = Vec::new();
+    for (n, k) in expected {
+        let img = vision::load_image(&dir.join(format!("img{n}.jpg"))).unwrap();
+        let mask = image::open(dir.join(format!("img{n}_mask.png")))
+            .unwrap()
+            .to_luma8();
+        for (name, make) in &variants {
+            let (img, mask) = make(&img, &mask);
+            let cal = Calibration::from_camera(&Camera::overhead(img.width(), img.height(), 0.9));
+            match vision::trace(&img, None, &cal) {
+                Ok(t) => {
+                    let (dice, _) = coverage_dice(&mask, &t.pixel_path);
+                    let found = t.graph.crossings.len();
+                    report.push(format!("img{n} {name}: dice {dice:.4} crossings {found}"));
+                    if dice < 0.94 || found != k {
+                        failures.push(format!(
+                            "img{n} {name}: dice {dice:.4}, {found} crossings (expected {k})"
+                        ));
+                    }
+                }
+                Err(e) => failures.push(format!("img{n} {name}: {e}")),
+            }
+        }
+    }
+    eprintln!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
