@@ -39,6 +39,9 @@ pub struct Coarse {
     gw: usize,
     gh: usize,
     threshold: f32,
+    /// Whether colours are averaged over 3×3 pixels before their distance is taken: on an
+    /// image whose noise is a third of the rope's contrast or more (see [`Coarse::new`]).
+    denoise: bool,
 }
 
 /// The coarse pass samples every `G`-th pixel of every `G`-th row.
@@ -50,39 +53,17 @@ impl Coarse {
     pub fn new(image: &RgbImage) -> Coarse {
         let (w, h) = (image.width() as usize, image.height() as usize);
         let background = border_median(image);
-        let raw = image.as_raw();
         let dist = Distance::new(background);
         let (gw, gh) = (w.div_ceil(G), h.div_ceil(G));
-        let mut samples = vec![0u8; gw * gh];
-        let mut hist = [0u32; 256];
-        for gy in 0..gh {
-            let row = &raw[3 * gy * G * w..3 * (gy * G + 1) * w];
-            let out = &mut samples[gy * gw..(gy + 1) * gw];
-            dist.row::<G>(row, out);
-            for &v in out.iter() {
-                hist[v as usize] += 1;
-            }
+        let (mut samples, (mut threshold, p50, split)) = Self::pass(image, &dist, gw, gh, false);
+        // A noisy image (sensor noise, a textured table) whose typical background distance is
+        // a third of the split between rope and table or more breaks a thin rope into pieces at
+        // any threshold. Averaging 3×3 pixels first cuts the noise threefold while a rope 3 px
+        // or wider keeps its contrast at its middle, and the split is taken again.
+        let denoise = 3.0 * p50 >= split;
+        if denoise {
+            (samples, (threshold, _, _)) = Self::pass(image, &dist, gw, gh, true);
         }
-        // Otsu alone fails when the rope is thin (1 % of the image) on a textured, noisy table:
-        // the split then falls inside the background's spread. So the threshold is never below
-        // a noise gate: the background median plus six times its upper quartile spread (the
-        // rope covers far less than a quarter of the image).
-        let gate = {
-            let total: u32 = hist.iter().sum();
-            let pct = |q: f64| {
-                let mut acc = 0u32;
-                for (v, &k) in hist.iter().enumerate() {
-                    acc += k;
-                    if acc as f64 >= q * total as f64 {
-                        return v as f32;
-                    }
-                }
-                255.0
-            };
-            let (p50, p75) = (pct(0.5), pct(0.75));
-            p50 + 6.0 * (p75 - p50).max(1.0)
-        };
-        let threshold = (otsu(&hist) as f32 + 0.5).max(gate.min(200.0));
         Coarse {
             width: w,
             height: h,
@@ -92,7 +73,37 @@ impl Coarse {
             gw,
             gh,
             threshold,
+            denoise,
         }
+    }
+
+    /// The coarse samples (colours averaged 3×3 when `denoise`), and from their histogram the
+    /// threshold, the median background distance and Otsu's split.
+    fn pass(
+        image: &RgbImage,
+        dist: &Distance,
+        gw: usize,
+        gh: usize,
+        denoise: bool,
+    ) -> (Vec<u8>, (f32, f32, f32)) {
+        let w = image.width() as usize;
+        let raw = image.as_raw();
+        let mut samples = vec![0u8; gw * gh];
+        let mut hist = [0u32; 256];
+        let mut mean = Vec::new();
+        for gy in 0..gh {
+            let out = &mut samples[gy * gw..(gy + 1) * gw];
+            if denoise {
+                mean3x3_row(image, gy * G, 0, w, G, &mut mean);
+                dist.row::<1>(&mean, out);
+            } else {
+                dist.row::<G>(&raw[3 * gy * G * w..3 * (gy * G + 1) * w], out);
+            }
+            for &v in out.iter() {
+                hist[v as usize] += 1;
+            }
+        }
+        (samples, threshold_of(&hist))
     }
 
     /// The rope's width in pixels from the coarse samples alone, or `None` when they show no
@@ -141,8 +152,9 @@ impl Channel {
     /// The channel of `image` with `bin`×`bin` pixels averaged into one (`bin` is 1, 2 or 3;
     /// the last rows and columns are dropped when the size is not a multiple): channel pixel `(x, y)` is the
     /// colour distance of the mean colour of image pixels `bin·x .. bin·x + bin` (likewise
-    /// in `y`), so its centre is at image pixel `bin·x + (bin − 1)/2`. `coarse` must be this
-    /// image's.
+    /// in `y`), so its centre is at image pixel `bin·x + (bin − 1)/2`; at bin 1 on a noisy
+    /// image (`coarse` chose to denoise), of the mean colour of the 3×3 pixels about it.
+    /// `coarse` must be this image's.
     pub fn binned(image: &RgbImage, coarse: Coarse, bin: usize) -> Channel {
         let bin = bin.clamp(1, 3);
         let (w, h) = (coarse.width / bin, coarse.height / bin);
@@ -187,6 +199,7 @@ impl Channel {
         }
         // Each row of a tile row: the runs of active tiles, as one span each.
         let mut sums: Vec<u16> = Vec::new();
+        let mut mean: Vec<u8> = Vec::new();
         for ty in 0..th {
             let act = &active[ty * tw..(ty + 1) * tw];
             let mut tx = 0;
@@ -207,6 +220,10 @@ impl Channel {
                         &raw[3 * (r + bin * x0)..3 * (r + bin * x1)]
                     };
                     match bin {
+                        1 if coarse.denoise => {
+                            mean3x3_row(image, y, x0, x1, 1, &mut mean);
+                            dist.row::<1>(&mean, out);
+                        }
                         1 => dist.row::<1>(span(0), out),
                         2 => dist.row_binned::<2>([span(0), span(1)], &mut sums, out),
                         _ => dist.row_binned::<3>([span(0), span(1), span(2)], &mut sums, out),
@@ -432,6 +449,53 @@ fn trunc_u8(v: f32) -> u8 {
 }
 
 /// Per-channel median of the border pixels.
+/// The threshold of a coarse histogram, with its median and Otsu's split (the last value of
+/// the lower class).
+///
+/// Otsu alone fails when the rope is thin (1 % of the image) on a textured, noisy table: the
+/// split then falls inside the background's spread. So the threshold is never below a noise
+/// gate: the background median plus six times its upper quartile spread (the rope covers far
+/// less than a quarter of the image).
+fn threshold_of(hist: &[u32; 256]) -> (f32, f32, f32) {
+    let total: u32 = hist.iter().sum();
+    let pct = |q: f64| {
+        let mut acc = 0u32;
+        for (v, &k) in hist.iter().enumerate() {
+            acc += k;
+            if acc as f64 >= q * total as f64 {
+                return v as f32;
+            }
+        }
+        255.0
+    };
+    let (p50, p75) = (pct(0.5), pct(0.75));
+    let gate = p50 + 6.0 * (p75 - p50).max(1.0);
+    let split = otsu(hist) as f32;
+    ((split + 0.5).max(gate.min(200.0)), p50, split)
+}
+
+/// The mean colours of the 3×3 pixels about `(x, y)` for `x` in `x0..x1` by `step` (clamped to
+/// the image), as an RGB row in `out`.
+fn mean3x3_row(image: &RgbImage, y: usize, x0: usize, x1: usize, step: usize, out: &mut Vec<u8>) {
+    let (w, h) = (image.width() as usize, image.height() as usize);
+    let raw = image.as_raw();
+    let rows = [y.saturating_sub(1), y, (y + 1).min(h - 1)];
+    out.clear();
+    for x in (x0..x1).step_by(step) {
+        let cols = [x.saturating_sub(1), x, (x + 1).min(w - 1)];
+        let mut sum = [0u32; 3];
+        for &ry in &rows {
+            for &cx in &cols {
+                let i = 3 * (ry * w + cx);
+                for c in 0..3 {
+                    sum[c] += raw[i + c] as u32;
+                }
+            }
+        }
+        out.extend(sum.map(|v| ((v + 4) / 9) as u8));
+    }
+}
+
 fn border_median(image: &RgbImage) -> [u8; 3] {
     let (w, h) = (image.width(), image.height());
     let mut hist = [[0u32; 256]; 3];
@@ -519,6 +583,61 @@ mod tests {
             }
         }
         assert_eq!(trunc_u8(-0.0), 0);
+    }
+
+    /// A 4 px rope of low contrast on a table with strong sensor noise: (the noisy image, the
+    /// rope's midline at every column, as pixel rows).
+    fn noisy_thin_rope(noise: i32) -> (RgbImage, Vec<f64>) {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let (w, h) = (320u32, 240u32);
+        let mid: Vec<f64> = (0..w)
+            .map(|x| 120.0 + 30.0 * (x as f64 / 40.0).sin())
+            .collect();
+        let img = RgbImage::from_fn(w, h, |x, y| {
+            let rope = (y as f64 - mid[x as usize]).abs() < 2.0;
+            let base: [i32; 3] = if rope { [150, 62, 56] } else { [112, 86, 62] };
+            image::Rgb(base.map(|c| (c + rng.random_range(-noise..=noise)).clamp(0, 255) as u8))
+        });
+        (img, mid)
+    }
+
+    /// Fractions of the midline's pixels that are not rope, and of the pixels 8 px to either
+    /// side that are.
+    fn broken_and_false(ch: &Channel, mid: &[f64]) -> (f64, f64) {
+        let (mut broken, mut false_rope, mut n) = (0, 0, 0);
+        for (x, &y) in mid.iter().enumerate().skip(4).take(mid.len() - 8) {
+            let (x, y) = (x as i64, y.round() as i64);
+            n += 1;
+            broken += !ch.inside_px(x, y) as usize;
+            false_rope += ch.inside_px(x, y - 8) as usize + ch.inside_px(x, y + 8) as usize;
+        }
+        (broken as f64 / n as f64, false_rope as f64 / (2 * n) as f64)
+    }
+
+    #[test]
+    fn a_thin_rope_in_strong_noise_is_seen_whole_on_colours_averaged_3x3() {
+        let (img, mid) = noisy_thin_rope(35);
+        let coarse = Coarse::new(&img);
+        assert!(coarse.denoise, "threshold {}", coarse.threshold);
+        let (broken, false_rope) =
+            broken_and_false(&Channel::binned(&img, coarse.clone(), 1), &mid);
+        // Without the averaging (samples and threshold as before it) the same image breaks
+        // the rope into pieces.
+        let (samples, (threshold, _, _)) =
+            Coarse::pass(&img, &coarse.dist, coarse.gw, coarse.gh, false);
+        let raw = Coarse {
+            denoise: false,
+            samples,
+            threshold,
+            ..coarse
+        };
+        let (raw_broken, _) = broken_and_false(&Channel::binned(&img, raw, 1), &mid);
+        assert!(broken < 0.01 && false_rope < 0.01, "{broken} {false_rope}");
+        assert!(raw_broken > 0.05, "{raw_broken}");
+        // A clean image of the same rope is not averaged.
+        let (clean, _) = noisy_thin_rope(4);
+        assert!(!Coarse::new(&clean).denoise);
     }
 
     #[test]
