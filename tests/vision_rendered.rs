@@ -114,14 +114,14 @@ fn vision_rendered_free_end_lying_on_a_strand_ends_there() {
     // crossing: the way ahead out of that blob is the other strand's, and following it ran
     // along traced rope again (refused as retraced). Going back now also tries ending the
     // rope inside the blob, which leaves nothing untraced.
-    seed1_exact(&[137, 191], "free end across a strand");
+    bench_exact(1, &[137, 191], "free end across a strand");
 }
 
-/// Traces the given seed-1 benchmark images (with depth) and asserts each gives the true
-/// Gauss code without an error. The earlier images' recipes are drawn too (not rendered), so
-/// the dataset is the benchmark's.
-fn seed1_exact(hard: &[usize], why: &str) {
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+/// Traces the given benchmark images of dataset `seed` (with depth) and asserts each gives
+/// the true Gauss code without an error. The earlier images' recipes are drawn too (not
+/// rendered), so the dataset is the benchmark's.
+fn bench_exact(seed: u64, hard: &[usize], why: &str) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     for i in 0..=*hard.iter().max().unwrap() {
         let r = bench::make_recipe(&mut rng, i, i % 9);
         if !hard.contains(&i) {
@@ -141,11 +141,19 @@ fn seed1_exact(hard: &[usize], why: &str) {
 }
 
 #[test]
+fn vision_rendered_strands_twisted_about_each_other_are_judged_on_their_own_side() {
+    // Benchmark images (seed 2) where two strands cross twice a few widths apart at a shallow
+    // angle, the other one on top the second time: the depth window of one crossing reached
+    // the other's. A strand is now sampled only where it is nearer its own crossing.
+    bench_exact(2, &[61, 158], "twisted strands");
+}
+
+#[test]
 fn vision_rendered_crossing_at_the_image_entry_is_passed() {
     // Benchmark images (seed 1) where the rope crosses another strand within a width or two
     // of where it enters the image: the section a width in lay in the crossing, twice the
     // rope's width, and tracking started with that width and direction (no crossing found).
-    seed1_exact(&[192, 320, 472], "crossing at the entry");
+    bench_exact(1, &[192, 320, 472], "crossing at the entry");
 }
 
 #[test]
@@ -153,7 +161,7 @@ fn vision_rendered_free_end_lying_on_a_strand_crosses_it() {
     // Benchmark images (seed 1) whose free end lies on another strand with its tip hidden in
     // that strand's silhouette: the end was put on the strand's midline (no crossing), or the
     // track stopped there as lost.
-    seed1_exact(&[86, 145, 425], "free end on a strand");
+    bench_exact(1, &[86, 145, 425], "free end on a strand");
 }
 
 #[test]

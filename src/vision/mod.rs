@@ -488,6 +488,21 @@ fn build(
     };
     let (lo, hi) = (lead(pixel_path.first()), px_len - lead(pixel_path.last()));
     let in_view = |s: f64, p: P2| (lo..=hi).contains(&s).then_some(p);
+    // Every passage of the midline through a crossing, in px of arc. A strand's depth is
+    // sampled only where it is nearer its own crossing than any other: two strands twisted
+    // about each other cross again a few widths on with the other on top, and at a shallow
+    // angle the window would reach that crossing on the side towards it.
+    let passages: Vec<f64> = self_intersections(&pixel_path)
+        .into_iter()
+        .flat_map(|(i, j, p)| [i, j].map(|k| pp.cum[k] + (p - pixel_path[k]).norm()))
+        .collect();
+    let own_side = |s: f64, own: (f64, f64)| {
+        let to_own = (s - own.0).abs().min((s - own.1).abs());
+        passages.iter().all(|&c| {
+            let mine = (c - own.0).abs().min((c - own.1).abs()) < 0.5 * width;
+            mine || (s - c).abs() >= to_own
+        })
+    };
     let count = std::cell::Cell::new(0usize);
     let too_many = std::cell::Cell::new(None::<P2>);
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
@@ -516,8 +531,8 @@ fn build(
             dirs
         };
         // The same for the depth, but not on the midline's stretches into the border.
-        let g1 = |t: f64| in_view(s1 + t, f1(t));
-        let g2 = |t: f64| in_view(s2 + t, f2(t));
+        let g1 = |t: f64| in_view(s1 + t, f1(t)).filter(|_| own_side(s1 + t, (s1, s2)));
+        let g2 = |t: f64| in_view(s2 + t, f2(t)).filter(|_| own_side(s2 + t, (s1, s2)));
         if let Some(d) = depth
             && let Some(first) = over_under::first_over_by_depth(d, width, &g1, &g2, wide)
         {
