@@ -149,6 +149,16 @@ fn vision_rendered_strands_twisted_about_each_other_are_judged_on_their_own_side
 }
 
 #[test]
+fn vision_rendered_blob_is_looked_past_again_from_farther_out() {
+    // Benchmark images (seed 1) where the first look past a crossing took a hop of about a
+    // width that was still inside it (merged strands, holes in the thresholded rope), and
+    // its only way out skipped a loop or ran into a strand: with no other choice there,
+    // going back could only end the rope inside the blob. Once the choices are used up the
+    // blob is now looked past again from two and a half widths out, where the arms are apart.
+    bench_exact(1, &[87, 314, 471, 474], "blob looked past again");
+}
+
+#[test]
 fn vision_rendered_crossing_at_the_image_entry_is_passed() {
     // Benchmark images (seed 1) where the rope crosses another strand within a width or two
     // of where it enters the image: the section a width in lay in the crossing, twice the

@@ -108,11 +108,19 @@ struct Decision {
     /// a free end lying on another strand makes a blob whose way out ahead is that strand's,
     /// and following it runs along the strand again or leaves the rope beyond untraced.
     end: bool,
+    /// The curvature the rope came in with, for looking past the blob again.
+    kappa: f64,
+    /// Whether the blob is still to be looked past again from farther out once the
+    /// continuations are used up (before ending the rope there).
+    rescan: bool,
+    /// The first stretch of each way out taken from here: a way out found again farther
+    /// along one of them is not a new choice.
+    tried: Vec<Vec<P2>>,
 }
 
 impl Decision {
     fn open(&self) -> bool {
-        !self.rest.is_empty() || self.end
+        !self.rest.is_empty() || self.rescan || self.end
     }
 }
 
@@ -456,7 +464,7 @@ impl<'a> Tracker<'a> {
                         .direction_between(&path, 0.4 * self.w, 2.0 * self.w)
                         .unwrap_or(sec.d);
                     let kappa = self.curvature(&path);
-                    match self.exit(last, d0, kappa, &path) {
+                    match self.exit(last, d0, kappa, &path, 0.8 * self.w + 1.0) {
                         Exit::Continue(mut cands) => {
                             let s = cands.remove(0);
                             decisions.push(Decision {
@@ -466,6 +474,9 @@ impl<'a> Tracker<'a> {
                                 d0,
                                 rest: cands,
                                 end: true,
+                                kappa,
+                                rescan: true,
+                                tried: Vec::new(),
                             });
                             let m = s.mid();
                             hermite(&mut path, last, d0, m, s.d);
@@ -577,8 +588,9 @@ impl<'a> Tracker<'a> {
 
     /// Goes back to decision `i` (dropping the later ones) and takes its next continuation:
     /// the path and blobs are cut back to where they stood there and joined to it. When the
-    /// continuations are used up, the rope is ended inside the blob instead (the path capped
-    /// there) and `None` is returned.
+    /// continuations are used up, the blob is looked past again from farther out (once) for
+    /// ways out not taken yet; when there are none, the rope is ended inside the blob instead
+    /// (the path capped there) and `None` is returned.
     fn take_alternative(
         &mut self,
         decisions: &mut Vec<Decision>,
@@ -587,10 +599,28 @@ impl<'a> Tracker<'a> {
         blobs: &mut Vec<(P2, P2)>,
     ) -> Option<Section> {
         decisions.truncate(i + 1);
+        let w = self.w;
         let d = &mut decisions[i];
+        // The way out just given up, as far as four widths of arc past the blob.
+        let mut acc = 0.0;
+        let trail: Vec<P2> = path
+            .get(d.path_len..)
+            .unwrap_or(&[])
+            .windows(2)
+            .take_while(|s| {
+                acc += (s[1] - s[0]).norm();
+                acc < 4.0 * w
+            })
+            .map(|s| s[1])
+            .collect();
+        d.tried.push(trail);
         path.truncate(d.path_len);
         blobs.truncate(d.blobs_len);
         self.forget_visits();
+        if d.rest.is_empty() && std::mem::take(&mut d.rescan) {
+            d.rest = self.rescan(d, path);
+        }
+        let d = &mut decisions[i];
         if d.rest.is_empty() {
             d.end = false;
             let d0 = d.d0;
@@ -602,6 +632,23 @@ impl<'a> Tracker<'a> {
         hermite(path, d.m0, d.d0, m, s.d);
         blobs.push((d.m0, m));
         Some(s)
+    }
+
+    /// The ways out of a blob whose continuations are used up, looked for again from two and
+    /// a half widths out: the first look stops at the nearest radius where a strand comes
+    /// clear, and inside a crossing (a few rope widths of merged strands, holes in the
+    /// thresholded rope) that can be a short hop still inside the blob, whose strands ahead
+    /// then look like no rope at all. Farther out the arms have separated. The ways out that
+    /// lie along one already taken (within half a width of its first stretch) are left out.
+    fn rescan(&self, d: &Decision, path: &[P2]) -> Vec<Section> {
+        let w = self.w;
+        let Exit::Continue(cands) = self.exit(d.m0, d.d0, d.kappa, path, 2.5 * w + 1.0) else {
+            return Vec::new();
+        };
+        cands
+            .into_iter()
+            .filter(|s| d.tried.iter().all(|t| nearest(t, s.mid()) > 0.5 * w))
+            .collect()
     }
 
     /// Rope pixels of the traced rope's blob (the rope pixels joined to the path) farther than
@@ -968,12 +1015,12 @@ impl<'a> Tracker<'a> {
         k.clamp(-kmax, kmax)
     }
 
-    /// Looks past a blob for the continuation.
-    fn exit(&self, m0: P2, d0: V2, kappa: f64, path: &[P2]) -> Exit {
+    /// Looks past a blob for the continuation, on arcs from radius `r0` out.
+    fn exit(&self, m0: P2, d0: V2, kappa: f64, path: &[P2], r0: f64) -> Exit {
         let w = self.w;
         let th = self.ch.threshold;
         let window = 80f64.to_radians();
-        let mut r = 0.8 * w + 1.0;
+        let mut r = r0;
         let r_max = 14.0 * w + 4.0;
         // The best strand seen while the predicted one was still merged: used when the blob
         // never resolves (a fallback, so tracking goes on rather than stopping).
