@@ -159,6 +159,19 @@ fn vision_rendered_blob_is_looked_past_again_from_farther_out() {
 }
 
 #[test]
+fn vision_rendered_touch_is_mended_at_the_blob_that_paired_the_strands() {
+    // Benchmark images where a whole track touched itself (two strands twisted about each
+    // other traced as one crossing and then lying side by side, seed 1 image 205; a crossing
+    // passed as two V turns, seed 2 images 8 and 35), and the blobs nearest the touch were
+    // hops along the merged strands with no way out left: going back there ended the rope
+    // inside them (rope left untraced) and dropped the choice at the blob that had paired
+    // the strands wrongly. Such blobs are now passed over for a whole track's touches unless
+    // ending the rope there leaves none untraced (a free end lying on a strand).
+    bench_exact(1, &[205], "touch mended at the pairing blob");
+    bench_exact(2, &[8, 35], "touch mended at the pairing blob");
+}
+
+#[test]
 fn vision_rendered_crossing_at_the_image_entry_is_passed() {
     // Benchmark images (seed 1) where the rope crosses another strand within a width or two
     // of where it enters the image: the section a width in lay in the crossing, twice the

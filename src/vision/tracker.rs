@@ -524,7 +524,7 @@ impl<'a> Tracker<'a> {
                 Stop::Border(_) => 1,
                 _ => 0,
             };
-            let tolerable = gap as f64 <= 3.0 * self.w * self.w + 20.0;
+            let tolerable = self.tolerable(gap);
             let attempt_path = p.clone();
             let track = self.finish(p, stop, blobs.clone());
             // A whole track can still have taken two V turns where the strands cross (both
@@ -562,6 +562,28 @@ impl<'a> Tracker<'a> {
                 best = Some((rank, gap, track, t));
             }
             let missed = if whole { touches } else { missed };
+            // A whole track's touches are mended by another way out of a blob, or by ending
+            // the rope inside one where what followed ran along rope traced before (a free end
+            // lying on a strand): an end that leaves rope untraced never gives a better whole
+            // track, and going back to such a blob would drop the choices made after it (the
+            // blob where the passes were paired wrongly is often farther from the touch than
+            // the blobs hopped through on the way to it, inside the merged strands). So a blob
+            // still to be looked past again is looked past now, and a blob with no way out
+            // left is gone back to only when ending the rope there leaves none untraced.
+            if whole {
+                for d in decisions.iter_mut().filter(|d| d.rest.is_empty() && d.end) {
+                    let kept = &attempt_path[..d.path_len.min(attempt_path.len())];
+                    if std::mem::take(&mut d.rescan) {
+                        d.tried.push(self.trail(&attempt_path, d.path_len));
+                        d.rest = self.rescan(d, kept);
+                    }
+                    if d.rest.is_empty() {
+                        let mut ended = kept.to_vec();
+                        self.end_cap(&mut ended, d.d0);
+                        d.end = self.tolerable(self.untraced(&ended).0);
+                    }
+                }
+            }
             let target = decisions
                 .iter()
                 .enumerate()
@@ -599,20 +621,8 @@ impl<'a> Tracker<'a> {
         blobs: &mut Vec<(P2, P2)>,
     ) -> Option<Section> {
         decisions.truncate(i + 1);
-        let w = self.w;
+        let trail = self.trail(path, decisions[i].path_len);
         let d = &mut decisions[i];
-        // The way out just given up, as far as four widths of arc past the blob.
-        let mut acc = 0.0;
-        let trail: Vec<P2> = path
-            .get(d.path_len..)
-            .unwrap_or(&[])
-            .windows(2)
-            .take_while(|s| {
-                acc += (s[1] - s[0]).norm();
-                acc < 4.0 * w
-            })
-            .map(|s| s[1])
-            .collect();
         d.tried.push(trail);
         path.truncate(d.path_len);
         blobs.truncate(d.blobs_len);
@@ -632,6 +642,28 @@ impl<'a> Tracker<'a> {
         hermite(path, d.m0, d.d0, m, s.d);
         blobs.push((d.m0, m));
         Some(s)
+    }
+
+    /// Whether `gap` untraced rope pixels are few enough for a track to be whole (stray
+    /// pixels of the rope's outline and its ends, not a strand).
+    fn tolerable(&self, gap: usize) -> bool {
+        gap as f64 <= 3.0 * self.w * self.w + 20.0
+    }
+
+    /// The way out taken from the blob where the path stood at `from`: the path's first four
+    /// widths of arc past there.
+    fn trail(&self, path: &[P2], from: usize) -> Vec<P2> {
+        let w = self.w;
+        let mut acc = 0.0;
+        path.get(from..)
+            .unwrap_or(&[])
+            .windows(2)
+            .take_while(|s| {
+                acc += (s[1] - s[0]).norm();
+                acc < 4.0 * w
+            })
+            .map(|s| s[1])
+            .collect()
     }
 
     /// The ways out of a blob whose continuations are used up, looked for again from two and
