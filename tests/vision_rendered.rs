@@ -188,6 +188,25 @@ fn vision_rendered_free_end_lying_on_a_strand_crosses_it() {
 }
 
 #[test]
+fn vision_rendered_ways_out_of_a_blob_are_reached_through_rope() {
+    // Benchmark images where looking past a blob on wide arcs met another strand across the
+    // table: seed 2 image 7, a free end lying on a strand, was joined to the loop three
+    // widths beyond the gap (an extra crossing there); seed 1 image 483 took such a jump at
+    // a crossing and skipped one. A way out is now taken only when the midline to it runs
+    // through rope.
+    bench_exact(1, &[483], "way out across the table");
+    bench_exact(2, &[7], "way out across the table");
+}
+
+#[test]
+fn vision_rendered_free_end_against_a_strand_is_kept_off_it_by_depth() {
+    // Benchmark image (seed 1) whose free end runs into a crossing of two other strands and
+    // stops there: the tracker put the end across both (two extra crossings). The depth shows
+    // two rope layers there, not three, so the end is pulled back off them.
+    bench_exact(1, &[89], "free end against strands");
+}
+
+#[test]
 fn vision_rendered_wide_ropes_are_traced_binned_as_well_as_at_full_resolution() {
     // The benchmark's easy ropes (seed 7, 0–2 crossings) seen by cameras with two and three
     // times the resolution, so the ropes are 7–25 px wide: those estimated 10 px or wider are

@@ -301,6 +301,9 @@ pub fn trace_with(
         })
         .collect();
     let width = track.width * scale;
+    if let (Some(d), Stop::FreeEnd) = (depth, track.stop) {
+        end_off_strands(&mut path, width, d);
+    }
     untangle(&mut path, width);
     let mut traced = build(image, &ch, depth, calib, path, width, warnings, t0)?;
     traced.bin = bin;
@@ -342,6 +345,106 @@ fn self_intersections(path: &[P2]) -> Vec<(usize, usize, P2)> {
     }
     out.sort_by_key(|c| (c.0, c.1));
     out
+}
+
+/// Pulls the free end back off strands it only abuts, by depth. Where the rope ends against
+/// another strand the silhouettes merge, and the tracker puts the end across that strand's
+/// midline (`Tracker::end_cap`: from the silhouette alone an end reaching the strand's far
+/// edge and one stopping at its near edge look the same, and it takes the first). The depth
+/// tells them apart: rope lying on rope, or under it, stacks, so where the end truly crosses
+/// a strand the depth shows as many rope layers as strands pass there, and where it abuts
+/// one it shows a layer fewer. Each crossing within a width and a half of the end is tested
+/// in turn along the end, and at the first with too few layers the end is cut back to a width
+/// before it (the cap's centre, its tip then at the strand's near edge).
+///
+/// Layers are counted in rope diameters above the table: the table's depth about a point is
+/// the upper quartile of the depths on a circle two widths round it (the farther depths are
+/// the table's wherever rope covers less than three quarters of the circle), and a diameter
+/// is the median, along the midline, of the table's depth less the midline's.
+fn end_off_strands(path: &mut Vec<P2>, width: f64, depth: &DepthMap) {
+    let n = path.len();
+    if n < 4 {
+        return;
+    }
+    let half = V2::new(0.5, 0.5);
+    let at = |p: P2| depth.sample(p - half).map(f64::from);
+    let table = |p: P2| {
+        let mut ds: Vec<f64> = (0..24)
+            .filter_map(|k| {
+                let a = k as f64 * std::f64::consts::TAU / 24.0;
+                at(p + V2::new(a.cos(), a.sin()) * (2.0 * width))
+            })
+            .collect();
+        if ds.len() < 12 {
+            return None;
+        }
+        ds.sort_by(f64::total_cmp);
+        Some(ds[3 * ds.len() / 4])
+    };
+    let pp = PixelPath::new(path);
+    let len = *pp.cum.last().unwrap_or(&0.0);
+    let mut diams: Vec<f64> = Vec::new();
+    let mut s = 0.0;
+    while s <= len {
+        let p = pp.at(s);
+        if let (Some(t), Some(d)) = (table(p), at(p)) {
+            diams.push(t - d);
+        }
+        s += width.max(1.0);
+    }
+    if diams.len() < 8 {
+        return;
+    }
+    diams.sort_by(f64::total_cmp);
+    let diam = diams[diams.len() / 2];
+    if diam <= 0.0 {
+        return;
+    }
+    // Every intersection as (point, arc of its first passage, arc of its second).
+    let xs: Vec<(P2, f64, f64)> = self_intersections(path)
+        .into_iter()
+        .map(|(i, j, p)| {
+            let arc = |k: usize| pp.cum[k] + (p - path[k]).norm();
+            (p, arc(i), arc(j))
+        })
+        .collect();
+    let mut ends: Vec<&(P2, f64, f64)> = xs.iter().filter(|x| len - x.2 < 1.5 * width).collect();
+    ends.sort_by(|a, b| a.2.total_cmp(&b.2));
+    let mut cut = None;
+    for x in ends {
+        // The strands through the point: passages of the midline near it, one a stretch.
+        let mut arcs: Vec<f64> = xs
+            .iter()
+            .filter(|y| (y.0 - x.0).norm() < width)
+            .flat_map(|y| [y.1, y.2])
+            .collect();
+        arcs.sort_by(f64::total_cmp);
+        let strands = 1 + arcs
+            .windows(2)
+            .filter(|a| a[1] - a[0] > 2.0 * width)
+            .count();
+        // The nearest depth within a width of the point: at a shallow crossing the strands
+        // overlap over several widths and the upper one is highest a little way from where
+        // the midlines meet.
+        let r = width.ceil() as i64;
+        let d = (-r..=r)
+            .flat_map(|dy| (-r..=r).map(move |dx| V2::new(dx as f64, dy as f64)))
+            .filter(|o| o.norm() <= width)
+            .filter_map(|o| at(x.0 + o))
+            .reduce(f64::min);
+        let (Some(t), Some(d)) = (table(x.0), d) else {
+            continue;
+        };
+        if (t - d) / diam < strands as f64 - 0.5 {
+            cut = Some(x.2 - width);
+            break;
+        }
+    }
+    let Some(cut) = cut else { return };
+    let keep = pp.cum.partition_point(|&c| c < cut).max(1);
+    let tip = pp.at(cut);
+    path.truncate(keep);
+    path.push(tip);
 }
 
 /// Removes weaving at crossings: where the midline passes the same strand more than once

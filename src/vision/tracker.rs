@@ -1123,6 +1123,7 @@ impl<'a> Tracker<'a> {
                     if !(0.6 * w..1.4 * w + 1.0).contains(&sw)
                         || s.d.dot(&chord) <= 0.0
                         || retraces(path, s.mid(), s.d, 0.8 * w)
+                        || self.off_rope(m0, d0, s.mid(), s.d) > w
                     {
                         continue;
                     }
@@ -1147,6 +1148,21 @@ impl<'a> Tracker<'a> {
             Some((_, s)) => Exit::Continue(vec![s]),
             None => Exit::Ambiguous,
         }
+    }
+
+    /// How much of the midline through a blob, the cubic Hermite from `a` (direction `da`) to
+    /// `b` (direction `db`), lies off the rope (px): a way out of a blob is reached through
+    /// the blob. Looking past a blob on wide arcs also meets other strands across the
+    /// background (a free end lying on a strand, with rope beyond the gap ahead), and joining
+    /// one would draw the midline over the table. Holes in the thresholded rope inside a
+    /// crossing are shorter than a width.
+    fn off_rope(&self, a: P2, da: V2, b: P2, db: V2) -> f64 {
+        let mut pts = vec![a];
+        hermite(&mut pts, a, da, b, db);
+        pts.windows(2)
+            .filter(|s| !self.ch.inside(P2::from((s[0].coords + s[1].coords) * 0.5)))
+            .map(|s| (s[1] - s[0]).norm())
+            .sum()
     }
 
     /// Rope arms leaving a blob: where a circle of `radius` about `c` meets rope, each as a
