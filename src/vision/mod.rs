@@ -301,11 +301,16 @@ pub fn trace_with(
         })
         .collect();
     let width = track.width * scale;
-    if let (Some(d), Stop::FreeEnd) = (depth, track.stop) {
-        end_off_strands(&mut path, width, d);
+    let mut xs = self_intersections(&path);
+    if let (Some(d), Stop::FreeEnd) = (depth, track.stop)
+        && end_off_strands(&mut path, width, d, &xs)
+    {
+        xs = self_intersections(&path);
     }
-    untangle(&mut path, width);
-    let mut traced = build(image, &ch, depth, calib, path, width, warnings, t0)?;
+    let crossings = untangle(&mut path, width, xs);
+    let mut traced = build(
+        image, &ch, depth, calib, path, &crossings, width, warnings, t0,
+    )?;
     traced.bin = bin;
     match track.stop {
         Stop::Lost(p) => {
@@ -328,8 +333,12 @@ pub fn trace_with(
     }
 }
 
-/// Self-intersections of a polyline: (segment i, segment j > i + 1, point).
-fn self_intersections(path: &[P2]) -> Vec<(usize, usize, P2)> {
+/// A self-intersection of a polyline: (segment i, segment j > i + 1, point).
+type Intersection = (usize, usize, P2);
+
+/// Self-intersections of a polyline, sorted by segments. Found once per trace where the
+/// midline is not changed in between (about a tenth of a rendered trace's time).
+fn self_intersections(path: &[P2]) -> Vec<Intersection> {
     let n = path.len();
     let mut out = Vec::new();
     if n < 4 {
@@ -361,10 +370,12 @@ fn self_intersections(path: &[P2]) -> Vec<(usize, usize, P2)> {
 /// the upper quartile of the depths on a circle two widths round it (the farther depths are
 /// the table's wherever rope covers less than three quarters of the circle), and a diameter
 /// is the median, along the midline, of the table's depth less the midline's.
-fn end_off_strands(path: &mut Vec<P2>, width: f64, depth: &DepthMap) {
+///
+/// `xs` are the midline's self-intersections; returns whether the end was cut back.
+fn end_off_strands(path: &mut Vec<P2>, width: f64, depth: &DepthMap, xs: &[Intersection]) -> bool {
     let n = path.len();
     if n < 4 {
-        return;
+        return false;
     }
     let half = V2::new(0.5, 0.5);
     let at = |p: P2| depth.sample(p - half).map(f64::from);
@@ -383,6 +394,19 @@ fn end_off_strands(path: &mut Vec<P2>, width: f64, depth: &DepthMap) {
     };
     let pp = PixelPath::new(path);
     let len = *pp.cum.last().unwrap_or(&0.0);
+    // Every intersection as (point, arc of its first passage, arc of its second).
+    let xs: Vec<(P2, f64, f64)> = xs
+        .iter()
+        .map(|&(i, j, p)| {
+            let arc = |k: usize| pp.cum[k] + (p - path[k]).norm();
+            (p, arc(i), arc(j))
+        })
+        .collect();
+    let mut ends: Vec<&(P2, f64, f64)> = xs.iter().filter(|x| len - x.2 < 1.5 * width).collect();
+    if ends.is_empty() {
+        return false;
+    }
+    ends.sort_by(|a, b| a.2.total_cmp(&b.2));
     let mut diams: Vec<f64> = Vec::new();
     let mut s = 0.0;
     while s <= len {
@@ -393,23 +417,13 @@ fn end_off_strands(path: &mut Vec<P2>, width: f64, depth: &DepthMap) {
         s += width.max(1.0);
     }
     if diams.len() < 8 {
-        return;
+        return false;
     }
     diams.sort_by(f64::total_cmp);
     let diam = diams[diams.len() / 2];
     if diam <= 0.0 {
-        return;
+        return false;
     }
-    // Every intersection as (point, arc of its first passage, arc of its second).
-    let xs: Vec<(P2, f64, f64)> = self_intersections(path)
-        .into_iter()
-        .map(|(i, j, p)| {
-            let arc = |k: usize| pp.cum[k] + (p - path[k]).norm();
-            (p, arc(i), arc(j))
-        })
-        .collect();
-    let mut ends: Vec<&(P2, f64, f64)> = xs.iter().filter(|x| len - x.2 < 1.5 * width).collect();
-    ends.sort_by(|a, b| a.2.total_cmp(&b.2));
     let mut cut = None;
     for x in ends {
         // The strands through the point: passages of the midline near it, one a stretch.
@@ -440,11 +454,12 @@ fn end_off_strands(path: &mut Vec<P2>, width: f64, depth: &DepthMap) {
             break;
         }
     }
-    let Some(cut) = cut else { return };
+    let Some(cut) = cut else { return false };
     let keep = pp.cum.partition_point(|&c| c < cut).max(1);
     let tip = pp.at(cut);
     path.truncate(keep);
     path.push(tip);
+    true
 }
 
 /// Removes weaving at crossings: where the midline passes the same strand more than once
@@ -453,11 +468,12 @@ fn end_off_strands(path: &mut Vec<P2>, width: f64, depth: &DepthMap) {
 /// leaves the one crossing there is and an even one none. A rope never crosses itself twice
 /// that close (the strands would have to fold back within a diameter), so such clusters are
 /// artefacts of the midline being interpolated through the shared patch.
-fn untangle(path: &mut Vec<P2>, width: f64) {
+///
+/// Takes the midline's self-intersections and returns them for the midline as it is left.
+fn untangle(path: &mut Vec<P2>, width: f64, mut xs: Vec<Intersection>) -> Vec<Intersection> {
     for _ in 0..8 {
-        let xs = self_intersections(path);
         if xs.len() < 2 {
-            return;
+            return xs;
         }
         let mut cum = Vec::with_capacity(path.len());
         let mut acc = 0.0;
@@ -467,7 +483,7 @@ fn untangle(path: &mut Vec<P2>, width: f64) {
             }
             cum.push(acc);
         }
-        let near = |a: &(usize, usize, P2), b: &(usize, usize, P2)| {
+        let near = |a: &Intersection, b: &Intersection| {
             (a.2 - b.2).norm() < 1.5 * width
                 && (cum[a.0] - cum[b.0]).abs() < 3.0 * width
                 && (cum[a.1] - cum[b.1]).abs() < 3.0 * width
@@ -477,7 +493,7 @@ fn untangle(path: &mut Vec<P2>, width: f64) {
             .enumerate()
             .find_map(|(k, a)| xs[k + 1..].iter().find(|b| near(a, b)).map(|b| (*a, *b)))
         else {
-            return;
+            return xs;
         };
         // The whole cluster around the pair.
         let cluster: Vec<_> = xs
@@ -496,7 +512,7 @@ fn untangle(path: &mut Vec<P2>, width: f64) {
             .clamp(j1, path.len() - 1);
         let i_max = cluster.iter().map(|c| c.0).max().unwrap_or(x.0);
         if a <= i_max + 1 || b <= a + 1 {
-            return;
+            return xs;
         }
         let (pa, pb) = (path[a], path[b]);
         let steps = (pb - pa).norm().ceil().max(1.0) as usize;
@@ -504,7 +520,9 @@ fn untangle(path: &mut Vec<P2>, width: f64) {
             .map(|k| pa + (pb - pa) * (k as f64 / steps as f64))
             .collect();
         path.splice(a + 1..b, chord);
+        xs = self_intersections(path);
     }
+    xs
 }
 
 fn length(p: &[P2]) -> f64 {
@@ -549,6 +567,7 @@ fn build(
     depth: Option<&DepthMap>,
     calib: &Calibration,
     pixel_path: Vec<P2>,
+    crossings: &[Intersection],
     width: f64,
     warnings: Vec<String>,
     t0: Instant,
@@ -595,9 +614,9 @@ fn build(
     // sampled only where it is nearer its own crossing than any other: two strands twisted
     // about each other cross again a few widths on with the other on top, and at a shallow
     // angle the window would reach that crossing on the side towards it.
-    let passages: Vec<f64> = self_intersections(&pixel_path)
-        .into_iter()
-        .flat_map(|(i, j, p)| [i, j].map(|k| pp.cum[k] + (p - pixel_path[k]).norm()))
+    let passages: Vec<f64> = crossings
+        .iter()
+        .flat_map(|&(i, j, p)| [i, j].map(|k| pp.cum[k] + (p - pixel_path[k]).norm()))
         .collect();
     let own_side = |s: f64, own: (f64, f64)| {
         let to_own = (s - own.0).abs().min((s - own.1).abs());
