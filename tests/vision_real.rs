@@ -8,6 +8,18 @@ use std::path::PathBuf;
 
 const PHOTOS: [u32; 8] = [0, 7, 12, 17, 25, 38, 52, 65];
 
+/// Each photo's crossing count, read off the masks by eye: the loops and overlaps of each.
+const CROSSINGS: [(u32, usize); 8] = [
+    (0, 1),
+    (7, 2),
+    (12, 2),
+    (17, 1),
+    (25, 3),
+    (38, 1),
+    (52, 2),
+    (65, 1),
+];
+
 fn folder() -> Option<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/real-rope");
     if dir.join("img0.jpg").exists() {
@@ -63,18 +75,7 @@ fn vision_real_photos_are_traced_end_to_end_with_high_coverage() {
 #[test]
 fn vision_real_photos_have_the_crossings_where_they_are() {
     let Some(dir) = folder() else { return };
-    // Crossing counts read off the masks by eye: the loops and overlaps of each photo.
-    let expected = [
-        (0, 1),
-        (7, 2),
-        (12, 2),
-        (17, 1),
-        (25, 3),
-        (38, 1),
-        (52, 2),
-        (65, 1),
-    ];
-    for (n, k) in expected {
+    for (n, k) in CROSSINGS {
         let img = vision::load_image(&dir.join(format!("img{n}.jpg"))).unwrap();
         let cal = Calibration::from_camera(&Camera::overhead(img.width(), img.height(), 0.9));
         let t = vision::trace(&img, None, &cal).unwrap();
@@ -97,16 +98,6 @@ fn vision_real_photos_have_the_crossings_where_they_are() {
 fn vision_real_photos_trace_alike_mirrored_turned_smaller_and_darker() {
     use image::{GrayImage, RgbImage, imageops};
     let Some(dir) = folder() else { return };
-    let expected = [
-        (0, 1),
-        (7, 2),
-        (12, 2),
-        (17, 1),
-        (25, 3),
-        (38, 1),
-        (52, 2),
-        (65, 1),
-    ];
     type Variant = fn(&RgbImage, &GrayImage) -> (RgbImage, GrayImage);
     let variants: [(&str, Variant); 4] = [
         ("mirrored", |i, m| {
@@ -132,7 +123,7 @@ fn vision_real_photos_trace_alike_mirrored_turned_smaller_and_darker() {
     ];
     let mut report = Vec::new();
     let mut failures = Vec::new();
-    for (n, k) in expected {
+    for (n, k) in CROSSINGS {
         let img = vision::load_image(&dir.join(format!("img{n}.jpg"))).unwrap();
         let mask = image::open(dir.join(format!("img{n}_mask.png")))
             .unwrap()
