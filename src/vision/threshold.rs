@@ -448,7 +448,6 @@ fn trunc_u8(v: f32) -> u8 {
     (t + M).to_bits() as u8
 }
 
-/// Per-channel median of the border pixels.
 /// The threshold of a coarse histogram, with its median and Otsu's split (the last value of
 /// the lower class).
 ///
@@ -496,6 +495,7 @@ fn mean3x3_row(image: &RgbImage, y: usize, x0: usize, x1: usize, step: usize, ou
     }
 }
 
+/// Per-channel median of the border pixels.
 fn border_median(image: &RgbImage) -> [u8; 3] {
     let (w, h) = (image.width(), image.height());
     let mut hist = [[0u32; 256]; 3];
