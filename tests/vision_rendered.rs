@@ -245,3 +245,16 @@ fn vision_rendered_wide_ropes_are_traced_binned_as_well_as_at_full_resolution() 
         assert!(r.contour_rms_px <= 0.5 * scale as f64, "×{scale}: {r:?}");
     }
 }
+
+#[test]
+fn vision_rendered_depth_is_read_where_the_strands_have_parted() {
+    // Seed 2 image 23: two strands cross twice 26 px apart at a shallow angle and lie side by
+    // side in between; the tracker drew their midlines together there, and the depth window
+    // set by the crossing angle sampled the same pixels for both. The strands are now sampled
+    // where their midlines are 0.7 widths apart, on their crests. Seed 1 image 444: a shallow
+    // crossing next to the border whose one strand's midline runs off its crest, and both
+    // strands lie on the table where they part: the depth says nothing, and the intensity
+    // decides (it was right there by rounding before).
+    bench_exact(2, &[23], "strands parted");
+    bench_exact(1, &[444], "no significant depth difference");
+}

@@ -609,7 +609,7 @@ fn build(
         }
     };
     let (lo, hi) = (lead(pixel_path.first()), px_len - lead(pixel_path.last()));
-    let in_view = |s: f64, p: P2| (lo..=hi).contains(&s).then_some(p);
+    let in_view = |s: f64| (lo..=hi).contains(&s);
     // Every passage of the midline through a crossing, in px of arc. A strand's depth is
     // sampled only where it is nearer its own crossing than any other: two strands twisted
     // about each other cross again a few widths on with the other on top, and at a shallow
@@ -639,24 +639,19 @@ fn build(
         let f1 = |t: f64| pp.at(s1 + t) - half;
         let f2 = |t: f64| pp.at(s2 + t) - half;
         let dirs = (dir_px(s1, 1.0), dir_px(s2, 1.0));
-        // The depth's window is set by the crossing angle, at the meeting or, when more than
-        // twice as wide, over a rope width either side: where the midlines meet at a shallow
-        // angle inside a crossing they pass through together (one bent onto the other where
-        // the tracker joined it), the angle right at the meeting understates the angle
-        // between the strands, and the samples would be taken too far out, past where the
-        // over strand is lifted.
-        let spread = (dir_px(s1, width), dir_px(s2, width));
-        let sin = |d: (V2, V2)| crate::geometry::cross2(&d.0, &d.1).abs();
-        let wide = if sin(spread) > 2.0 * sin(dirs) {
-            spread
-        } else {
-            dirs
+        // The depth is not sampled on the midline's stretches into the border.
+        let sampled1 = |t: f64| in_view(s1 + t) && own_side(s1 + t, (s1, s2));
+        let sampled2 = |t: f64| in_view(s2 + t) && own_side(s2 + t, (s1, s2));
+        let first = over_under::Strand {
+            at: &f1,
+            sampled: &sampled1,
         };
-        // The same for the depth, but not on the midline's stretches into the border.
-        let g1 = |t: f64| in_view(s1 + t, f1(t)).filter(|_| own_side(s1 + t, (s1, s2)));
-        let g2 = |t: f64| in_view(s2 + t, f2(t)).filter(|_| own_side(s2 + t, (s1, s2)));
+        let second = over_under::Strand {
+            at: &f2,
+            sampled: &sampled2,
+        };
         if let Some(d) = depth
-            && let Some(first) = over_under::first_over_by_depth(d, width, &g1, &g2, wide)
+            && let Some(first) = over_under::first_over_by_depth(d, width, &first, &second)
         {
             return Ok(first);
         }

@@ -2,8 +2,8 @@
 //!
 //! From a depth image (smaller depth = nearer the camera = higher): the over strand is lifted
 //! near the crossing while the under strand lies on the table, so the strand whose centreline
-//! is nearer the camera just outside the shared patch is over. The samples start far enough out
-//! that the under strand has left the over strand's footprint: 0.6 widths / sin(crossing angle).
+//! is nearer the camera just outside the shared patch is over. The samples start where the
+//! under strand has left the over strand's footprint: its midline 0.6 widths from the other's.
 //!
 //! From intensity alone (after mBEST): the over strand's surface runs unbroken through the
 //! crossing, so over the shared patch the image varies least along the over strand's direction
@@ -41,33 +41,112 @@ impl DepthMap {
     }
 }
 
-/// How far from the crossing the strands are compared: out of the shared patch.
-fn window(width: f64, a: V2, b: V2) -> (f64, f64) {
-    let sin = cross2(&a, &b).abs().clamp(0.2, 1.0);
-    let near = (0.6 * width / sin).min(3.0 * width);
-    (near, near + 0.8 * width)
+/// One strand through a crossing, for judging it by depth: its midline point at `t` px of arc
+/// from the crossing (either way), and whether its depth may be sampled there.
+pub struct Strand<'a> {
+    pub at: &'a dyn Fn(f64) -> P2,
+    pub sampled: &'a dyn Fn(f64) -> bool,
 }
 
-/// `Some(true)` when the first strand is over, by depth; `None` when the depth says nothing.
-/// The strands give `None` where there is nothing to sample: near and past an end of the
-/// midline on the image border, a crossing next to the border is judged from the side of it
-/// in view (the end point, sampled again and again, would outweigh the rest, and the midline
-/// is extrapolated to the border there, maybe along the rope's edge, reading the table).
+/// How far out along a strand the samples are looked for (rope widths).
+const SEPARATION_REACH: f64 = 6.0;
+/// How far a strand's midline must be from the other's to be sampled (rope widths): the
+/// crest search (`CREST_REACH` either side) then stays out of the other's footprint.
+const SEPARATION: f64 = 0.7;
+/// How far either side of the midline the crest is looked for (rope widths).
+const CREST_REACH: f64 = 0.2;
+/// The least difference of the strands' depths that is taken as one lifted over the other,
+/// as a fraction of the rope's height above the table: two strands both lying on the table
+/// differ by less (a rendered depth differs by rounding; a sensor's by its noise).
+const SIGNIFICANT: f64 = 0.05;
+
+/// The distance from `p` to the polyline `pts`.
+fn distance_to(pts: &[P2], p: P2) -> f64 {
+    pts.windows(2)
+        .map(|s| {
+            let (a, d) = (s[0], s[1] - s[0]);
+            let l2 = d.norm_squared();
+            let t = if l2 > 1e-12 {
+                ((p - a).dot(&d) / l2).clamp(0.0, 1.0)
+            } else {
+                0.0
+            };
+            (a + d * t - p).norm_squared()
+        })
+        .fold(f64::INFINITY, f64::min)
+        .sqrt()
+}
+
+/// Where along `own`, on the side `sign` of the crossing, the depth is sampled, each point
+/// with the strand's normal there: the first 0.8 width of arc whose midline is at least
+/// [`SEPARATION`] widths from the other strand's, out to [`SEPARATION_REACH`] widths.
+/// Measured, not predicted from the crossing angle: where the tracker drew the two midlines
+/// through a merged stretch together, or the strands curve, the angle at the meeting says
+/// little about where they part, and samples taken while they still coincide read the same
+/// pixels for both.
+fn separated_samples(own: &Strand, other: &[P2], width: f64, sign: f64) -> Vec<(P2, V2)> {
+    let step = 0.5f64.max(width / 12.0);
+    let mut out = Vec::new();
+    let mut from = None;
+    let mut t = 0.0;
+    while t <= SEPARATION_REACH * width {
+        let p = (own.at)(sign * t);
+        match from {
+            None if distance_to(other, p) >= SEPARATION * width => from = Some(t),
+            Some(f) if t - f > 0.8 * width => break,
+            _ => {}
+        }
+        if from.is_some() && (own.sampled)(sign * t) {
+            let d = (own.at)(sign * t + 1.0) - (own.at)(sign * t - 1.0);
+            let n = if d.norm() > 1e-9 {
+                V2::new(-d.y, d.x) / d.norm()
+            } else {
+                V2::zeros()
+            };
+            out.push((p, n));
+        }
+        t += step;
+    }
+    out
+}
+
+/// The depth of the rope's crest near `p`: the nearest depth across the strand within
+/// [`CREST_REACH`] widths of the midline, which may run a pixel or two off the crest (where
+/// the tracker bent it through a merged stretch) and read the rope's flank.
+fn crest_depth(depth: &DepthMap, p: P2, normal: V2, width: f64) -> Option<f32> {
+    (-2..=2)
+        .filter_map(|k| depth.sample(p + normal * (k as f64 * 0.5 * CREST_REACH * width)))
+        .reduce(f32::min)
+}
+
+/// `Some(true)` when the first strand is over, by depth; `None` when the depth says nothing
+/// (nothing to sample, or no significant difference). The over strand is lifted near the
+/// crossing while the under strand lies on the table, so the strand whose crest is nearer
+/// the camera just where the two have parted is over. The strands say where not to sample
+/// (`Strand::sampled`): near and past an end of the midline on the image border, a crossing
+/// next to the border is judged from the side of it in view (the end point, sampled again and
+/// again, would outweigh the rest, and the midline is extrapolated to the border there, maybe
+/// along the rope's edge, reading the table).
 pub fn first_over_by_depth(
     depth: &DepthMap,
     width: f64,
-    first: &dyn Fn(f64) -> Option<P2>,
-    second: &dyn Fn(f64) -> Option<P2>,
-    dirs: (V2, V2),
+    first: &Strand,
+    second: &Strand,
 ) -> Option<bool> {
-    let (near, far) = window(width, dirs.0, dirs.1);
-    let mean = |f: &dyn Fn(f64) -> Option<P2>| {
+    // Each strand's midline over the reach and a width beyond, a point about every pixel.
+    let polyline = |s: &Strand| {
+        let u = (SEPARATION_REACH + 1.0) * width;
+        let n = u.ceil() as i32;
+        (-n..=n)
+            .map(|k| (s.at)(k as f64 * u / n as f64))
+            .collect::<Vec<_>>()
+    };
+    let (line1, line2) = (polyline(first), polyline(second));
+    let mean = |own: &Strand, other: &[P2]| {
         let (mut s, mut n) = (0.0f64, 0usize);
-        let steps = 6;
-        for k in 0..=steps {
-            let t = near + (far - near) * k as f64 / steps as f64;
-            for sgn in [-1.0, 1.0] {
-                if let Some(v) = f(sgn * t).and_then(|p| depth.sample(p)) {
+        for sign in [-1.0, 1.0] {
+            for (p, normal) in separated_samples(own, other, width, sign) {
+                if let Some(v) = crest_depth(depth, p, normal, width) {
                     s += v as f64;
                     n += 1;
                 }
@@ -75,8 +154,18 @@ pub fn first_over_by_depth(
         }
         (n > 0).then(|| s / n as f64)
     };
-    let (a, b) = (mean(first)?, mean(second)?);
-    ((a - b).abs() > 1e-12).then_some(a < b)
+    let (a, b) = (mean(first, &line2)?, mean(second, &line1)?);
+    // The table's depth: the farthest on a ring two and a half widths about the crossing.
+    let c = (first.at)(0.0);
+    let table = (0..24)
+        .filter_map(|k| {
+            let angle = k as f64 * std::f64::consts::TAU / 24.0;
+            depth.sample(c + V2::new(angle.cos(), angle.sin()) * (2.5 * width))
+        })
+        .map(f64::from)
+        .reduce(f64::max);
+    let height = table.map_or(0.0, |t| (t - a.max(b)).max(0.0));
+    ((a - b).abs() > SIGNIFICANT * height && a != b).then_some(a < b)
 }
 
 /// `true` when the first strand is over, judged from the image alone (after mBEST: the over
@@ -153,4 +242,113 @@ fn rgb_at(image: &RgbImage, p: P2) -> Option<[f32; 3]> {
         t + (b - t) * ty
     };
     Some([lerp(0), lerp(1), lerp(2)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A table at 1.5 m seen from above with round strands of `d` px (1 px = 1 mm) on it:
+    /// each strand is (a point, its direction, its lift along the strand from that point).
+    fn scene(size: usize, d: f64, strands: &[(P2, V2, &dyn Fn(f64) -> f64)]) -> DepthMap {
+        let r = d / 2.0;
+        let mut data = vec![1.5f32; size * size];
+        for y in 0..size {
+            for x in 0..size {
+                let p = P2::new(x as f64, y as f64);
+                for (c, dir, lift) in strands {
+                    let t = (p - c).dot(dir);
+                    let off = (p - (c + dir * t)).norm();
+                    if off < r {
+                        let top = r + lift(t) + (r * r - off * off).sqrt();
+                        let z = (1.5 - top / 1000.0) as f32;
+                        let v = &mut data[y * size + x];
+                        *v = v.min(z);
+                    }
+                }
+            }
+        }
+        DepthMap {
+            width: size,
+            height: size,
+            data,
+        }
+    }
+
+    /// The benchmark's lift of an over strand: a diameter at the crossing, none 2.5 out.
+    fn bump(d: f64) -> impl Fn(f64) -> f64 {
+        move |t: f64| {
+            let x = (t / (2.5 * d)).clamp(-1.0, 1.0) * std::f64::consts::FRAC_PI_2;
+            d * x.cos().powi(2)
+        }
+    }
+
+    fn judge(depth: &DepthMap, d: f64, a: (P2, V2), b: (P2, V2)) -> Option<bool> {
+        let fa = |t: f64| a.0 + a.1 * t;
+        let fb = |t: f64| b.0 + b.1 * t;
+        let all = |_: f64| true;
+        let first = Strand {
+            at: &fa,
+            sampled: &all,
+        };
+        let second = Strand {
+            at: &fb,
+            sampled: &all,
+        };
+        first_over_by_depth(depth, d, &first, &second)
+    }
+
+    fn dir(degrees: f64) -> V2 {
+        let a = degrees.to_radians();
+        V2::new(a.cos(), a.sin())
+    }
+
+    #[test]
+    fn the_lifted_strand_is_over_at_steep_and_shallow_crossings() {
+        let (c, d) = (P2::new(60.0, 60.0), 8.0);
+        let flat = |_: f64| 0.0;
+        let lift = bump(d);
+        for angle in [90.0, 45.0, 30.0] {
+            let (a, b) = ((c, dir(0.0)), (c, dir(angle)));
+            let depth = scene(120, d, &[(a.0, a.1, &flat), (b.0, b.1, &lift)]);
+            assert_eq!(
+                judge(&depth, d, a, b),
+                Some(false),
+                "{angle}°, second lifted"
+            );
+            assert_eq!(judge(&depth, d, b, a), Some(true), "{angle}°, first lifted");
+        }
+        // At 20° the strands part 2 diameters out, where the benchmark's over strand is down
+        // to a twentieth of a diameter: too little to be sure of, so the depth may abstain,
+        // but it never names the wrong strand.
+        let (a, b) = ((c, dir(0.0)), (c, dir(20.0)));
+        let depth = scene(120, d, &[(a.0, a.1, &flat), (b.0, b.1, &lift)]);
+        assert_ne!(judge(&depth, d, a, b), Some(true));
+        assert_ne!(judge(&depth, d, b, a), Some(false));
+    }
+
+    #[test]
+    fn a_midline_off_the_crest_still_reads_the_crest() {
+        // Both strands on the table, one midline drawn 2.5 px (a third of a width) to the
+        // side, as next to a merged stretch: read there, its flank is 0.9 mm deeper than its
+        // crest and it would look like the under strand.
+        let (c, d) = (P2::new(60.0, 60.0), 8.0);
+        let flat = |_: f64| 0.0;
+        let (a, b) = ((c, dir(0.0)), (c, dir(35.0)));
+        let depth = scene(120, d, &[(a.0, a.1, &flat), (b.0, b.1, &flat)]);
+        let b_off = (c + V2::new(-b.1.y, b.1.x) * 2.5, b.1);
+        assert_eq!(judge(&depth, d, a, b_off), None);
+        assert_eq!(judge(&depth, d, b_off, a), None);
+    }
+
+    #[test]
+    fn strands_both_on_the_table_say_nothing() {
+        // No strand lifted (two strands side by side whose midlines the tracker made cross):
+        // the depth gives no answer, and the intensity is asked instead.
+        let (c, d) = (P2::new(60.0, 60.0), 8.0);
+        let flat = |_: f64| 0.0;
+        let (a, b) = ((c, dir(0.0)), (c, dir(30.0)));
+        let depth = scene(120, d, &[(a.0, a.1, &flat), (b.0, b.1, &flat)]);
+        assert_eq!(judge(&depth, d, a, b), None);
+    }
 }
