@@ -258,3 +258,12 @@ fn vision_rendered_depth_is_read_where_the_strands_have_parted() {
     bench_exact(2, &[23], "strands parted");
     bench_exact(1, &[444], "no significant depth difference");
 }
+
+#[test]
+fn vision_rendered_free_end_crossing_is_judged_behind_the_end() {
+    // Seed 2 image 115: the free end climbs onto a strand at a shallow angle and its tip lies
+    // along it; the silhouette cannot show where the tip stops, and the strand's depth ahead
+    // of the traced end read the tip lying on it, as if the strand were lifted. The strand is
+    // now sampled only on the side the end comes from.
+    bench_exact(2, &[115], "free end over a strand");
+}

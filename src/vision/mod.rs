@@ -609,6 +609,7 @@ fn build(
         }
     };
     let (lo, hi) = (lead(pixel_path.first()), px_len - lead(pixel_path.last()));
+    let free_end = pixel_path.last().is_some_and(|&p| !on_border(p));
     let in_view = |s: f64| (lo..=hi).contains(&s);
     // Every passage of the midline through a crossing, in px of arc. A strand's depth is
     // sampled only where it is nearer its own crossing than any other: two strands twisted
@@ -640,7 +641,15 @@ fn build(
         let f2 = |t: f64| pp.at(s2 + t) - half;
         let dirs = (dir_px(s1, 1.0), dir_px(s2, 1.0));
         // The depth is not sampled on the midline's stretches into the border.
-        let sampled1 = |t: f64| in_view(s1 + t) && own_side(s1 + t, (s1, s2));
+        // Where the free end crosses a strand, that strand is sampled only behind the end
+        // (on the side it comes from): a tip lying along the strand merges with it in the
+        // silhouette, the tracker ends the midline a third of a width past the strand's
+        // (`Tracker::end_cap`), and the tip's true rest may cover the strand ahead, reading
+        // as the strand lifted. Behind the end the strand shows its own lift, if any.
+        let at_end = free_end && px_len - s2 < 1.5 * width;
+        let heading = dir_px(s2, 0.5 * width);
+        let behind_end = |t: f64| !at_end || (f1(t) - f2(0.0)).dot(&heading) < 0.0;
+        let sampled1 = |t: f64| in_view(s1 + t) && own_side(s1 + t, (s1, s2)) && behind_end(t);
         let sampled2 = |t: f64| in_view(s2 + t) && own_side(s2 + t, (s1, s2));
         let first = over_under::Strand {
             at: &f1,
