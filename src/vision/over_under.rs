@@ -248,9 +248,12 @@ fn rgb_at(image: &RgbImage, p: P2) -> Option<[f32; 3]> {
 mod tests {
     use super::*;
 
-    /// A table at 1.5 m seen from above with round strands of `d` px (1 px = 1 mm) on it:
-    /// each strand is (a point, its direction, its lift along the strand from that point).
-    fn scene(size: usize, d: f64, strands: &[(P2, V2, &dyn Fn(f64) -> f64)]) -> DepthMap {
+    /// A straight strand: a point, its direction, and its lift along it from that point.
+    type Straight<'a> = (P2, V2, &'a dyn Fn(f64) -> f64);
+
+    /// A table at 1.5 m seen from above with round straight strands of `d` px (1 px = 1 mm)
+    /// on it.
+    fn scene(size: usize, d: f64, strands: &[Straight]) -> DepthMap {
         let r = d / 2.0;
         let mut data = vec![1.5f32; size * size];
         for y in 0..size {
