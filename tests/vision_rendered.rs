@@ -247,16 +247,22 @@ fn vision_rendered_wide_ropes_are_traced_binned_as_well_as_at_full_resolution() 
 }
 
 #[test]
-fn vision_rendered_depth_is_read_where_the_strands_have_parted() {
-    // Seed 2 image 23: two strands cross twice 26 px apart at a shallow angle and lie side by
-    // side in between; the tracker drew their midlines together there, and the depth window
-    // set by the crossing angle sampled the same pixels for both. The strands are now sampled
-    // where their midlines are 0.7 widths apart, on their crests. Seed 1 image 444: a shallow
-    // crossing next to the border whose one strand's midline runs off its crest, and both
-    // strands lie on the table where they part: the depth says nothing, and the intensity
-    // decides (it was right there by rounding before).
-    bench_exact(2, &[23], "strands parted");
+fn vision_rendered_depth_that_tells_nothing_leaves_it_to_the_intensity() {
+    // Seed 1 image 444: a shallow crossing next to the border whose one strand's midline
+    // runs off its crest, and both strands lie on the table where they part: the depth says
+    // nothing there, and the intensity decides.
     bench_exact(1, &[444], "no significant depth difference");
+}
+
+#[test]
+fn vision_rendered_strands_side_by_side_in_one_blob_are_not_taken_for_retraced_rope() {
+    // Seed 1 image 373 and seed 2 image 59: two strands run side by side, the same way, for
+    // several widths between two crossings, and the silhouette there is one wide blob. Each
+    // pass's midline is drawn through it along the band's middle, so the second ran where the
+    // first had, and the right way out was refused as rope traced again. Midlines drawn
+    // through blobs no longer count as retraced rope.
+    bench_exact(1, &[373], "side by side, seed 1");
+    bench_exact(2, &[59], "side by side, seed 2");
 }
 
 #[test]

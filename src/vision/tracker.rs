@@ -89,6 +89,9 @@ pub struct Tracker<'a> {
     /// Arc length (px) of the current run of retraced midpoints, and where it began.
     retrace_run: f64,
     retrace_from: usize,
+    /// Path index ranges `[from, to)` of midlines drawn through blobs (Hermite curves), not
+    /// measured.
+    bridged: Vec<(usize, usize)>,
 }
 
 /// Cell size (px) of the visit grid.
@@ -156,6 +159,7 @@ impl<'a> Tracker<'a> {
             cum: Vec::new(),
             retrace_run: 0.0,
             retrace_from: 0,
+            bridged: Vec::new(),
         }
     }
 
@@ -192,7 +196,13 @@ impl<'a> Tracker<'a> {
                 continue;
             }
             let d = d / dn;
-            // Compare with old points near p, then register p.
+            // Compare with old points near p, then register p. A point of a midline drawn
+            // through a blob neither counts towards a retraced stretch nor breaks one: two
+            // strands lying side by side between two crossings make one long blob, and each
+            // pass drawn through it runs along the band's middle, where the other was drawn
+            // (in the same direction when the strands run alike), though neither retraces
+            // the other. A rope truly gone round again runs on along measured rope.
+            let bridged = self.bridged.iter().any(|r| (r.0..r.1).contains(&i));
             let mut hit = false;
             if let Some((cx, cy)) = self.visit_cell(p) {
                 'near: for dy in -1..=1 {
@@ -209,7 +219,7 @@ impl<'a> Tracker<'a> {
                             continue;
                         }
                         let j = j as usize;
-                        if j < 2 || c - self.cum[j] < 8.0 * w {
+                        if bridged || j < 2 || c - self.cum[j] < 8.0 * w {
                             continue;
                         }
                         let q = path[j];
@@ -225,6 +235,9 @@ impl<'a> Tracker<'a> {
                     }
                 }
                 self.visits[cy as usize * self.visits_w + cx as usize] = i as u32;
+            }
+            if bridged {
+                continue;
             }
             if hit {
                 if self.retrace_run == 0.0 {
@@ -412,6 +425,7 @@ impl<'a> Tracker<'a> {
         let m1 = s1.mid();
         let start = back_to_border(self.ch, m1, -s1.d);
         let mut path = vec![start];
+        self.bridged.clear();
         let mut blobs = Vec::new();
         let mut sec = s1;
         // Choices made at blobs, for going back when the track runs into traced rope again or
@@ -479,7 +493,9 @@ impl<'a> Tracker<'a> {
                                 tried: Vec::new(),
                             });
                             let m = s.mid();
+                            let from = path.len();
                             hermite(&mut path, last, d0, m, s.d);
+                            self.bridged.push((from, path.len()));
                             blobs.push((last, m));
                             sec = s;
                             None
@@ -627,6 +643,8 @@ impl<'a> Tracker<'a> {
         path.truncate(d.path_len);
         blobs.truncate(d.blobs_len);
         self.forget_visits();
+        let kept = path.len();
+        self.bridged.retain(|r| r.0 < kept);
         if d.rest.is_empty() && std::mem::take(&mut d.rescan) {
             d.rest = self.rescan(d, path);
         }
@@ -639,7 +657,9 @@ impl<'a> Tracker<'a> {
         }
         let s = d.rest.remove(0);
         let m = s.mid();
+        let from = path.len();
         hermite(path, d.m0, d.d0, m, s.d);
+        self.bridged.push((from, path.len()));
         blobs.push((d.m0, m));
         Some(s)
     }
