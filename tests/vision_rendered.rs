@@ -273,3 +273,13 @@ fn vision_rendered_free_end_crossing_is_judged_behind_the_end() {
     // now sampled only on the side the end comes from.
     bench_exact(2, &[115], "free end over a strand");
 }
+
+#[test]
+fn vision_rendered_rope_leaving_the_border_at_a_slant_is_set_off_along_itself() {
+    // Seed 4 images 6, 51 and 163 (a seed no change was tuned on): the rope leaves the image at
+    // a shallow angle, or crosses a strand right at the entry, and the narrowest section at
+    // the border was one the border cuts short, tilted along the border, so tracking set off
+    // the wrong way (image 163: a 2-point track ending on the border). When the narrowest
+    // uncut section points elsewhere, the track from it is tried too and the better kept.
+    bench_exact(4, &[6, 51, 163], "slanted border start");
+}

@@ -371,7 +371,58 @@ impl<'a> Tracker<'a> {
     pub fn track(&mut self, run: &BorderRun) -> Option<Track> {
         let reach0 = (self.ch.width.max(self.ch.height) as f64 / 8.0).max(8.0);
         let p0 = run.centre + run.inward * 1.5;
+        let (wx, wy) = ((self.ch.width - 1) as f64, (self.ch.height - 1) as f64);
+        let cut = |q: P2| q.x < 0.25 || q.y < 0.25 || q.x > wx - 0.25 || q.y > wy - 0.25;
+        let uncut = |s: &Section| !cut(s.l) && !cut(s.r);
         let s0 = self.acquire(p0, run.inward, 80f64.to_radians(), reach0)?;
+        // A section the border cuts short is narrowest tilted, whatever the rope's direction
+        // (a rope leaving the image at a shallow angle, or past a crossing at the entry, is
+        // then set off along the border): when the narrowest uncut section points more than
+        // 25° away, the track from it is tried as well, and the better kept.
+        let other = if uncut(&s0) {
+            None
+        } else {
+            self.acquire_if(p0, run.inward, 80f64.to_radians(), reach0, &uncut)
+                .filter(|u| u.d.dot(&s0.d).abs() < 25f64.to_radians().cos())
+        };
+        let a = self.track_from_border(p0, run, s0, reach0, &uncut);
+        let Some(u) = other else {
+            return a.map(|a| a.2);
+        };
+        if a.as_ref().is_some_and(|a| a.3) {
+            return a.map(|a| a.2);
+        }
+        self.widths.clear();
+        self.forget_visits();
+        let b = self.track_from_border(p0, run, u, reach0, &uncut);
+        Self::better(a, b).map(|t| t.2)
+    }
+
+    /// Of two tracks with their ranks and untraced rope, the one that ranks higher, then
+    /// leaves less rope untraced (the first on a tie).
+    fn better(
+        a: Option<(i32, usize, Track, bool)>,
+        b: Option<(i32, usize, Track, bool)>,
+    ) -> Option<(i32, usize, Track, bool)> {
+        match (a, b) {
+            (Some(a), Some(b)) => Some(if (b.0, -(b.1 as i64)) > (a.0, -(a.1 as i64)) {
+                b
+            } else {
+                a
+            }),
+            (a, b) => a.or(b),
+        }
+    }
+
+    /// Tracks from the border's section `s0` at `p0`: stepping in by a width first.
+    fn track_from_border(
+        &mut self,
+        p0: P2,
+        run: &BorderRun,
+        s0: Section,
+        reach0: f64,
+        uncut: &dyn Fn(&Section) -> bool,
+    ) -> Option<(i32, usize, Track, bool)> {
         self.w = s0.width().max(1.0);
         // Step in by a width, where the border no longer truncates the sections.
         let p1 = s0.mid() + s0.d * self.w.max(2.0);
@@ -383,37 +434,27 @@ impl<'a> Tracker<'a> {
         // instead, meeting the crossing as a blob. The border's section is measured among
         // those the image border does not cut short (a cut one is narrower than the rope
         // whatever its direction, tilted ones most, so the narrowest is often a cut one).
-        let (wx, wy) = ((self.ch.width - 1) as f64, (self.ch.height - 1) as f64);
-        let cut = |q: P2| q.x < 0.25 || q.y < 0.25 || q.x > wx - 0.25 || q.y > wy - 0.25;
-        let uncut = |s: &Section| !cut(s.l) && !cut(s.r);
         // Both starts are tried then, the one a width in first (a wide section there may also
         // be a real photo's rope, darker and narrower at the image edge: there it tracks well
         // and is the only attempt), and the better track kept.
         let wide = |s: &Section| s1.width() > 1.25 * s.width() + 0.5;
         let at_border = if wide(&s0) {
-            self.acquire_if(p0, run.inward, 80f64.to_radians(), reach0, &uncut)
+            self.acquire_if(p0, run.inward, 80f64.to_radians(), reach0, uncut)
                 .filter(wide)
         } else {
             None
         };
         let Some(u) = at_border else {
-            return self.track_from(s1).map(|b| b.2);
+            return self.track_from(s1);
         };
         let a = self.track_from(s1);
         if a.as_ref().is_some_and(|a| a.3) {
-            return a.map(|a| a.2);
+            return a;
         }
         self.widths.clear();
         self.forget_visits();
         let b = self.track_from(u);
-        match (a, b) {
-            (Some(a), Some(b)) => Some(if (b.0, -(b.1 as i64)) > (a.0, -(a.1 as i64)) {
-                b.2
-            } else {
-                a.2
-            }),
-            (a, b) => a.or(b).map(|t| t.2),
-        }
+        Self::better(a, b)
     }
 
     /// Tracks from the first section `s1` (a width in from the border, or on it) to the free
