@@ -283,3 +283,13 @@ fn vision_rendered_rope_leaving_the_border_at_a_slant_is_set_off_along_itself() 
     // uncut section points elsewhere, the track from it is tried too and the better kept.
     bench_exact(4, &[6, 51, 163], "slanted border start");
 }
+
+#[test]
+fn vision_rendered_start_that_traces_no_rope_is_not_taken_for_a_whole_track() {
+    // Seed 4 images 104 and 161: the start set off along the border ended at once, its path a
+    // point or a few on the border with no rope pixel under them. A track that passed no blob
+    // was taken as whole without counting the rope it left untraced, and the flood that counts
+    // it had no seed: the other start was never tried. Short tracks are now counted, from the
+    // rope beside them, or as leaving all the rope untraced.
+    bench_exact(4, &[104, 161], "start that traces nothing");
+}

@@ -570,8 +570,11 @@ impl<'a> Tracker<'a> {
             // skipped), so its next continuation is tried, a bounded number of times.
             let can_go_back = decisions.iter().any(Decision::open);
             // (The last attempt is judged too when an earlier one was kept: it is compared
-            // with that one, not taken as it is.)
-            let (gap, missed) = if can_go_back || stop != Stop::FreeEnd || best.is_some() {
+            // with that one, not taken as it is; and so is a track that passed no blob but is
+            // shorter than the rope's border run is long from it, 10 widths: a start set off
+            // the wrong way may end at once, and is compared with another start's track.)
+            let short = length_at_most(&p, 10.0 * self.w);
+            let (gap, missed) = if can_go_back || stop != Stop::FreeEnd || best.is_some() || short {
                 self.untraced(&p)
             } else {
                 (0, Vec::new())
@@ -802,6 +805,27 @@ impl<'a> Tracker<'a> {
                     stack.push((i, x as usize));
                 }
             }
+        }
+        // A path of a point or two on the border may have none on rope (it is extrapolated to
+        // the image's edge): the flood is then seeded from the rope pixels next to it, and
+        // with none there either, the path traced no rope and all of it is untraced.
+        if stack.is_empty() {
+            for (i, f) in flags.iter_mut().enumerate() {
+                if *f & NEAR != 0 && data[i] > above {
+                    *f |= SEEN;
+                    stack.push((i, i % w));
+                }
+            }
+        }
+        if stack.is_empty() {
+            let rope: Vec<usize> = (0..w * h).filter(|&i| data[i] > above).collect();
+            let missed = rope
+                .iter()
+                .step_by(3)
+                .take(256)
+                .map(|&i| P2::new((i % w) as f64, (i / w) as f64))
+                .collect();
+            return (rope.len(), missed);
         }
         let (mut count, mut missed) = (0usize, Vec::new());
         let n = w * h;
@@ -1458,6 +1482,18 @@ enum Exit {
 }
 
 /// Distance from `p` to the nearest of `pts` (infinite when there are none).
+/// Whether the polyline's arc length is at most `len`.
+fn length_at_most(path: &[P2], len: f64) -> bool {
+    let mut acc = 0.0;
+    for s in path.windows(2) {
+        acc += (s[1] - s[0]).norm();
+        if acc > len {
+            return false;
+        }
+    }
+    true
+}
+
 fn nearest(pts: &[P2], p: P2) -> f64 {
     pts.iter()
         .map(|q| (q - p).norm_squared())
