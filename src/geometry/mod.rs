@@ -179,6 +179,23 @@ fn sort_pairs(n: usize, pairs: Vec<(usize, usize)>) -> Vec<(usize, usize)> {
     out
 }
 
+/// Distance from a point to a 2-D polyline (infinite when it has under two points).
+pub fn distance_to_polyline(p: P2, line: &[P2]) -> f64 {
+    let mut best = f64::INFINITY;
+    for w in line.windows(2) {
+        let (a, b) = (w[0], w[1]);
+        let ab = b - a;
+        let l2 = ab.norm_squared();
+        let t = if l2 > 0.0 {
+            ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        best = best.min((p - (a + ab * t)).norm_squared());
+    }
+    best.sqrt()
+}
+
 /// Where two closed plane segments `p0p1` and `q0q1` properly intersect, as parameters
 /// `(s, t)` in [0, 1] along each. Collinear overlaps and parallel pieces return `None`: a
 /// crossing of a rope is a transversal meeting, and touching end-to-end is handled by callers

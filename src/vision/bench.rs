@@ -339,23 +339,6 @@ impl Sample {
     }
 }
 
-/// Distance from a point to a polyline.
-fn dist_to_polyline(p: P2, line: &[P2]) -> f64 {
-    let mut best = f64::INFINITY;
-    for w in line.windows(2) {
-        let (a, b) = (w[0], w[1]);
-        let ab = b - a;
-        let l2 = ab.norm_squared();
-        let t = if l2 > 0.0 {
-            ((p - a).dot(&ab) / l2).clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        best = best.min((p - (a + ab * t)).norm_squared());
-    }
-    best.sqrt()
-}
-
 /// Per-image outcome.
 #[derive(Clone, Debug)]
 pub struct Outcome {
@@ -425,7 +408,7 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
     }
     let mut sq = 0.0;
     for p in &t.pixel_path {
-        let d = dist_to_polyline(*p, &sample.truth_pixels);
+        let d = crate::geometry::distance_to_polyline(*p, &sample.truth_pixels);
         sq += d * d;
     }
     Outcome {

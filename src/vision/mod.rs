@@ -640,7 +640,6 @@ fn build(
         let f1 = |t: f64| pp.at(s1 + t) - half;
         let f2 = |t: f64| pp.at(s2 + t) - half;
         let dirs = (dir_px(s1, 1.0), dir_px(s2, 1.0));
-        // The depth is not sampled on the midline's stretches into the border.
         // Where the free end crosses a strand, that strand is sampled only behind the end
         // (on the side it comes from): a tip lying along the strand merges with it in the
         // silhouette, the tracker ends the midline a third of a width past the strand's
@@ -649,6 +648,7 @@ fn build(
         let at_end = free_end && px_len - s2 < 1.5 * width;
         let heading = dir_px(s2, 0.5 * width);
         let behind_end = |t: f64| !at_end || (f1(t) - f2(0.0)).dot(&heading) < 0.0;
+        // The depth is not sampled on the midline's stretches into the border.
         let sampled1 = |t: f64| in_view(s1 + t) && own_side(s1 + t, (s1, s2)) && behind_end(t);
         let sampled2 = |t: f64| in_view(s2 + t) && own_side(s2 + t, (s1, s2));
         let first = over_under::Strand {

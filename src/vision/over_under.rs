@@ -3,13 +3,13 @@
 //! From a depth image (smaller depth = nearer the camera = higher): the over strand is lifted
 //! near the crossing while the under strand lies on the table, so the strand whose centreline
 //! is nearer the camera just outside the shared patch is over. The samples start where the
-//! under strand has left the over strand's footprint: its midline 0.6 widths from the other's.
+//! under strand has left the over strand's footprint: its midline 0.7 widths from the other's.
 //!
 //! From intensity alone (after mBEST): the over strand's surface runs unbroken through the
 //! crossing, so over the shared patch the image varies least along the over strand's direction
 //! (see `first_over_by_intensity`).
 
-use crate::geometry::{P2, V2, cross2};
+use crate::geometry::{P2, V2, cross2, distance_to_polyline};
 use image::RgbImage;
 
 /// A depth image: one value per pixel, any encoding in which smaller means nearer the camera
@@ -60,23 +60,6 @@ const CREST_REACH: f64 = 0.2;
 /// differ by less (a rendered depth differs by rounding; a sensor's by its noise).
 const SIGNIFICANT: f64 = 0.05;
 
-/// The distance from `p` to the polyline `pts`.
-fn distance_to(pts: &[P2], p: P2) -> f64 {
-    pts.windows(2)
-        .map(|s| {
-            let (a, d) = (s[0], s[1] - s[0]);
-            let l2 = d.norm_squared();
-            let t = if l2 > 1e-12 {
-                ((p - a).dot(&d) / l2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            (a + d * t - p).norm_squared()
-        })
-        .fold(f64::INFINITY, f64::min)
-        .sqrt()
-}
-
 /// Where along `own`, on the side `sign` of the crossing, the depth is sampled, each point
 /// with the strand's normal there: the first 0.8 width of arc whose midline is at least
 /// [`SEPARATION`] widths from the other strand's, out to [`SEPARATION_REACH`] widths.
@@ -92,7 +75,7 @@ fn separated_samples(own: &Strand, other: &[P2], width: f64, sign: f64) -> Vec<(
     while t <= SEPARATION_REACH * width {
         let p = (own.at)(sign * t);
         match from {
-            None if distance_to(other, p) >= SEPARATION * width => from = Some(t),
+            None if distance_to_polyline(p, other) >= SEPARATION * width => from = Some(t),
             Some(f) if t - f > 0.8 * width => break,
             _ => {}
         }

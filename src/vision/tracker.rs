@@ -205,7 +205,7 @@ impl<'a> Tracker<'a> {
             let bridged = self.bridged.iter().any(|r| (r.0..r.1).contains(&i));
             let mut hit = false;
             if let Some((cx, cy)) = self.visit_cell(p) {
-                'near: for dy in -1..=1 {
+                'near: for dy in (-1..=1).filter(|_| !bridged) {
                     for dx in -1..=1 {
                         let (x, y) = (cx + dx, cy + dy);
                         if x < 0 || y < 0 || x >= self.visits_w as i64 {
@@ -219,7 +219,7 @@ impl<'a> Tracker<'a> {
                             continue;
                         }
                         let j = j as usize;
-                        if bridged || j < 2 || c - self.cum[j] < 8.0 * w {
+                        if j < 2 || c - self.cum[j] < 8.0 * w {
                             continue;
                         }
                         let q = path[j];
@@ -570,11 +570,14 @@ impl<'a> Tracker<'a> {
             // skipped), so its next continuation is tried, a bounded number of times.
             let can_go_back = decisions.iter().any(Decision::open);
             // (The last attempt is judged too when an earlier one was kept: it is compared
-            // with that one, not taken as it is; and so is a track that passed no blob but is
-            // shorter than the rope's border run is long from it, 10 widths: a start set off
-            // the wrong way may end at once, and is compared with another start's track.)
-            let short = length_at_most(&p, 10.0 * self.w);
-            let (gap, missed) = if can_go_back || stop != Stop::FreeEnd || best.is_some() || short {
+            // with that one, not taken as it is; and so is a track under 10 widths long: a
+            // start set off the wrong way may end at once, and is compared with another
+            // start's track.)
+            let (gap, missed) = if can_go_back
+                || stop != Stop::FreeEnd
+                || best.is_some()
+                || length_at_most(&p, 10.0 * self.w)
+            {
                 self.untraced(&p)
             } else {
                 (0, Vec::new())
@@ -1481,7 +1484,6 @@ enum Exit {
     Ambiguous,
 }
 
-/// Distance from `p` to the nearest of `pts` (infinite when there are none).
 /// Whether the polyline's arc length is at most `len`.
 fn length_at_most(path: &[P2], len: f64) -> bool {
     let mut acc = 0.0;
@@ -1494,6 +1496,7 @@ fn length_at_most(path: &[P2], len: f64) -> bool {
     true
 }
 
+/// Distance from `p` to the nearest of `pts` (infinite when there are none).
 fn nearest(pts: &[P2], p: P2) -> f64 {
     pts.iter()
         .map(|q| (q - p).norm_squared())
