@@ -293,3 +293,27 @@ fn vision_rendered_start_that_traces_no_rope_is_not_taken_for_a_whole_track() {
     // rope beside them, or as leaving all the rope untraced.
     bench_exact(4, &[104, 161], "start that traces nothing");
 }
+
+#[test]
+fn vision_rendered_rope_running_along_the_border_starts_where_it_leaves_the_image() {
+    // Seed 3 image 179: the rope leaves the left edge nearly along it, and a sliver of its edge
+    // shows along the border for 150 px below where it goes out. The track set off from that
+    // sliver, its midline on the border a rope width and more from the rope's own: the image's
+    // contour RMS error was 3.99 px (a third of the seed's pooled error). The path now starts
+    // where its midline first lies half a width inside, continued straight back to the edge.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+    for i in 0..179 {
+        bench::make_recipe(&mut rng, i, i % 9);
+    }
+    let s = bench::make_recipe(&mut rng, 179, 179 % 9)
+        .expect("a sample")
+        .render();
+    let o = bench::score(&s, true);
+    let rms = (o.sq_err / o.points as f64).sqrt();
+    assert!(o.gauss_exact, "code {} vs {}", o.code, s.truth.gauss_code());
+    assert!(
+        rms < 0.6,
+        "contour RMS {rms:.2} px over {} points",
+        o.points
+    );
+}

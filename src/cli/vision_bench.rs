@@ -24,14 +24,16 @@ pub struct VisionBenchArgs {
     /// Both are always reported; this picks which one the main keys describe.
     #[arg(long)]
     pub intensity_only: bool,
-    /// Save each image that fails (RGB, and its depth as 16-bit mm) to this folder.
+    /// Save each image that fails, or whose contour RMS error is over 1 px (RGB, and its depth
+    /// as 16-bit mm), to this folder.
     #[arg(long)]
     pub save: Option<PathBuf>,
     /// Score only images from this index on (the earlier ones are still generated, so the
     /// dataset is the same).
     #[arg(long, default_value_t = 0)]
     pub from: usize,
-    /// Print one line per failing image to stderr.
+    /// Print one line per failing image to stderr (and per image whose contour RMS error is
+    /// over 1 px, the ones that weigh on the pooled RMS).
     #[arg(long)]
     pub verbose: bool,
 }
@@ -57,12 +59,14 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
         let o = bench::score(&s, !a.intensity_only);
         let o2 = bench::score(&s, a.intensity_only);
         let failed = !o.gauss_exact || !o2.gauss_exact || o.error.is_some();
-        if failed && (a.verbose || a.save.is_some()) {
+        let rms = (o.sq_err / o.points.max(1) as f64).sqrt();
+        if (failed || rms > 1.0) && (a.verbose || a.save.is_some()) {
             eprintln!(
-                "img{i:04} {} (made in {gen_ms:.0} ms, traced in {:.1} ms): truth {} | {} {} | \
-                 {} {}{}",
+                "img{i:04} {} (made in {gen_ms:.0} ms, traced in {:.1} ms, contour RMS {rms:.2} px \
+                 over {} points): truth {} | {} {} | {} {}{}",
                 s.preset,
                 o.ms,
+                o.points,
                 s.truth.gauss_code(),
                 if a.intensity_only {
                     "intensity"
@@ -83,7 +87,7 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
             );
         }
         if let Some(dir) = &a.save
-            && failed
+            && (failed || rms > 1.0)
         {
             std::fs::create_dir_all(dir).map_err(|e| CliError::io(e.to_string()))?;
             let p = dir.join(format!("img{i:04}_{}.png", s.preset));

@@ -986,6 +986,16 @@ impl<'a> Tracker<'a> {
 
     fn finish(&self, path: Vec<P2>, stop: Stop, blobs: Vec<(P2, P2)>) -> Track {
         let path = smooth(&remove_small_loops(path, 4.0 * self.w));
+        let path = self.off_the_border(path);
+        let path = if matches!(stop, Stop::Border(_)) {
+            let mut back = path;
+            back.reverse();
+            let mut p = self.off_the_border(back);
+            p.reverse();
+            p
+        } else {
+            path
+        };
         let mut ws = self.widths.clone();
         let width = if ws.is_empty() {
             self.w
@@ -1000,6 +1010,39 @@ impl<'a> Tracker<'a> {
             width,
             blobs,
         }
+    }
+
+    /// The path without a leading stretch along the image border. A rope leaving the image at
+    /// a shallow angle shows only a sliver of itself along the edge, its midline beyond it,
+    /// and the sliver traced is the rope's edge, not its middle (a whole rope width off). The
+    /// path then starts where its midline first lies half a width inside the image, continued
+    /// straight back to the border along its direction there. A stretch of under two widths
+    /// (a rope entering at more than about 15 degrees) is kept as it is, and so is one whose
+    /// straight continuation would meet the border more than four widths away.
+    fn off_the_border(&self, path: Vec<P2>) -> Vec<P2> {
+        let (wx, wy) = ((self.ch.width - 1) as f64, (self.ch.height - 1) as f64);
+        let inside = |p: &P2| p.x.min(p.y).min(wx - p.x).min(wy - p.y);
+        let Some(k) = path.iter().position(|p| inside(p) >= 0.5 * self.w) else {
+            return path;
+        };
+        if k == 0 || !(path_length(&path[..=k]) > 2.0 * self.w) {
+            return path;
+        }
+        let Some(ahead) = path[k..]
+            .iter()
+            .find(|q| (**q - path[k]).norm() >= self.w.max(2.0))
+        else {
+            return path;
+        };
+        let d = (*ahead - path[k]).normalize();
+        let start = back_to_border(self.ch, path[k], -d);
+        if (start - path[k]).norm() > 4.0 * self.w {
+            return path;
+        }
+        let mut out = Vec::with_capacity(path.len() - k + 1);
+        out.push(start);
+        out.extend_from_slice(&path[k..]);
+        out
     }
 
     /// Parallel edge tracking until something other than plain rope is met.
@@ -1485,6 +1528,10 @@ enum Exit {
 }
 
 /// Whether the polyline's arc length is at most `len`.
+fn path_length(path: &[P2]) -> f64 {
+    path.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
+}
+
 fn length_at_most(path: &[P2], len: f64) -> bool {
     let mut acc = 0.0;
     for s in path.windows(2) {
