@@ -317,3 +317,14 @@ fn vision_rendered_rope_running_along_the_border_starts_where_it_leaves_the_imag
         o.points
     );
 }
+
+#[test]
+fn vision_rendered_thin_rope_at_the_border_is_found_in_noise_and_between_coarse_samples() {
+    // Seed 5 images 123 and 158 (a seed no change was tuned on), both a 3 px rope: refused
+    // as not reaching the border. In 158 the rope leaves the top edge straight down columns
+    // 189–191, between the coarse samples at 188 and 192, so no tile about it was computed;
+    // a second coarse grid shifted by half a step now marks where rope may be as well. In 123
+    // (a noisy image) one pixel of the rope's three on the bottom row is below the threshold,
+    // leaving two runs of one; a pixel between two rope pixels on the border now counts.
+    bench_exact(5, &[123, 158], "thin rope at the border");
+}

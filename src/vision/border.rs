@@ -37,7 +37,16 @@ pub fn border_runs(ch: &Channel, min_len: usize) -> Vec<BorderRun> {
         ring.push((0, y, V2::new(1.0, 0.0)));
     }
     let n = ring.len();
-    let inside: Vec<bool> = ring.iter().map(|&(x, y, _)| ch.inside_px(x, y)).collect();
+    let mut inside: Vec<bool> = ring.iter().map(|&(x, y, _)| ch.inside_px(x, y)).collect();
+    // A pixel between two rope pixels is rope: on a noisy image a thin rope's border run is
+    // split by one pixel below the threshold into pieces too short to count (or, a little
+    // wider, into two starts for one rope).
+    let gaps: Vec<usize> = (0..n)
+        .filter(|&i| !inside[i] && inside[(i + n - 1) % n] && inside[(i + 1) % n])
+        .collect();
+    for i in gaps {
+        inside[i] = true;
+    }
     let Some(first_out) = inside.iter().position(|&b| !b) else {
         // The whole border is rope: nothing sensible to start from.
         return Vec::new();
@@ -99,5 +108,24 @@ mod tests {
             "{r:?}"
         );
         assert_eq!(r.inward, V2::new(1.0, 0.0));
+    }
+
+    #[test]
+    fn a_thin_rope_split_by_one_dark_border_pixel_is_one_run() {
+        // A 3 px rope leaving the bottom edge whose middle pixel on the last row is below
+        // the threshold (sensor noise): one run of 3, not two of 1 (too short to count).
+        let mut img = RgbImage::from_pixel(60, 40, Rgb([0, 0, 0]));
+        for y in 10..40 {
+            for x in 30..33 {
+                img.put_pixel(x, y, Rgb([250, 120, 150]));
+            }
+        }
+        img.put_pixel(31, 39, Rgb([20, 10, 12]));
+        let ch = Channel::new(&img);
+        assert!(!ch.inside_px(31, 39));
+        let runs = border_runs(&ch, 2);
+        assert_eq!(runs.len(), 1, "{runs:?}");
+        assert_eq!(runs[0].length, 3.0);
+        assert_eq!(runs[0].centre, P2::new(31.0, 39.0));
     }
 }

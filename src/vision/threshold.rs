@@ -36,6 +36,12 @@ pub struct Coarse {
     dist: Distance,
     /// Coarse samples, `gw` a row.
     samples: Vec<u8>,
+    /// Samples of the same grid shifted by half a step both ways (at `G·i + G/2`, `G·j +
+    /// G/2`; 0 past the image), for where the rope may be only: a rope 3 px wide can run
+    /// between the grid's rows or columns for its whole length (a straight stretch from the
+    /// border, say) and show in no sample of it, but not between both grids' (their union is
+    /// a square lattice `G/√2` apart, turned 45°).
+    shifted: Vec<u8>,
     gw: usize,
     gh: usize,
     threshold: f32,
@@ -64,12 +70,14 @@ impl Coarse {
         if denoise {
             (samples, (threshold, _, _)) = Self::pass(image, &dist, gw, gh, true);
         }
+        let shifted = Self::shifted_pass(image, &dist, gw, gh, denoise);
         Coarse {
             width: w,
             height: h,
             background,
             dist,
             samples,
+            shifted,
             gw,
             gh,
             threshold,
@@ -104,6 +112,39 @@ impl Coarse {
             }
         }
         (samples, threshold_of(&hist))
+    }
+
+    /// The samples of the grid shifted by `G/2` both ways (see [`Coarse::shifted`]).
+    fn shifted_pass(
+        image: &RgbImage,
+        dist: &Distance,
+        gw: usize,
+        gh: usize,
+        denoise: bool,
+    ) -> Vec<u8> {
+        let (w, h) = (image.width() as usize, image.height() as usize);
+        let raw = image.as_raw();
+        let mut out = vec![0u8; gw * gh];
+        let x0 = G / 2;
+        if w <= x0 {
+            return out;
+        }
+        let n = (w - x0).div_ceil(G).min(gw);
+        let mut mean = Vec::new();
+        for gy in 0..gh {
+            let y = gy * G + G / 2;
+            if y >= h {
+                break;
+            }
+            let o = &mut out[gy * gw..gy * gw + n];
+            if denoise {
+                mean3x3_row(image, y, x0, w, G, &mut mean);
+                dist.row::<1>(&mean, o);
+            } else {
+                dist.row::<G>(&raw[3 * (y * w + x0)..3 * (y + 1) * w], o);
+            }
+        }
+        out
     }
 
     /// The rope's width in pixels from the coarse samples alone, or `None` when they show no
@@ -180,8 +221,13 @@ impl Channel {
             }
             let hrow = &mut hot[ty * tw..(ty + 1) * tw];
             let row = &coarse.samples[gy * gw..(gy + 1) * gw];
-            for (cells, hot) in row.chunks(per_tile).zip(hrow.iter_mut()) {
-                *hot |= cells.iter().any(|&v| v > half);
+            let shifted = &coarse.shifted[gy * gw..(gy + 1) * gw];
+            for ((cells, more), hot) in row
+                .chunks(per_tile)
+                .zip(shifted.chunks(per_tile))
+                .zip(hrow.iter_mut())
+            {
+                *hot |= cells.iter().chain(more).any(|&v| v > half);
             }
         }
         // … and their neighbours (a thin rope between samples).
@@ -638,6 +684,32 @@ mod tests {
         // A clean image of the same rope is not averaged.
         let (clean, _) = noisy_thin_rope(4);
         assert!(!Coarse::new(&clean).denoise);
+    }
+
+    #[test]
+    fn a_3px_rope_between_the_coarse_grid_columns_is_in_the_channel() {
+        // A straight 3 px rope from the top edge down columns 9–11, between the coarse
+        // samples at 8 and 12 on every sampled row, joined at the bottom to a stretch the
+        // grid does see (a rope leaving the image straight, bending further in).
+        let mut img = RgbImage::from_pixel(64, 48, image::Rgb([110, 90, 70]));
+        let rope = image::Rgb([230, 220, 190]);
+        for y in 0..33 {
+            for x in 9..12 {
+                img.put_pixel(x, y, rope);
+            }
+        }
+        for y in 30..33 {
+            for x in 9..50 {
+                img.put_pixel(x, y, rope);
+            }
+        }
+        let c = Channel::new(&img);
+        for y in [0, 5, 15, 25] {
+            assert!(c.inside_px(10, y), "({}, {y}) at {}", 10, c.at(10, y));
+        }
+        let runs = super::super::border::border_runs(&c, 2);
+        assert_eq!(runs.len(), 1, "{runs:?}");
+        assert_eq!(runs[0].centre, P2::new(10.0, 0.0));
     }
 
     #[test]
