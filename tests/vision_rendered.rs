@@ -328,3 +328,27 @@ fn vision_rendered_thin_rope_at_the_border_is_found_in_noise_and_between_coarse_
     // leaving two runs of one; a pixel between two rope pixels on the border now counts.
     bench_exact(5, &[123, 158], "thin rope at the border");
 }
+
+#[test]
+fn vision_rendered_start_direction_along_the_border_does_not_join_a_far_border_point() {
+    // Seed 5 image 16: the rope meets the left edge on a bend, and its direction at the
+    // first section ran nearly along the edge; the ray back along it met the bottom edge
+    // 350 px away, and the midline began with a straight line across the table (contour RMS
+    // 7.85 px). A ray meeting the border more than 3 widths away now gives way to the
+    // nearest border point.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    for i in 0..16 {
+        bench::make_recipe(&mut rng, i, i % 9);
+    }
+    let s = bench::make_recipe(&mut rng, 16, 16 % 9)
+        .expect("a sample")
+        .render();
+    let o = bench::score(&s, true);
+    let rms = (o.sq_err / o.points as f64).sqrt();
+    assert!(o.gauss_exact, "code {} vs {}", o.code, s.truth.gauss_code());
+    assert!(
+        rms < 1.0,
+        "contour RMS {rms:.2} px over {} points",
+        o.points
+    );
+}

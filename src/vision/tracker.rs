@@ -464,7 +464,7 @@ impl<'a> Tracker<'a> {
         self.w = s1.width().max(1.0);
         // The midline starts on the border, on the line back along the rope's direction.
         let m1 = s1.mid();
-        let start = back_to_border(self.ch, m1, -s1.d);
+        let start = onto_border(self.ch, m1, -s1.d, 3.0 * self.w);
         let mut path = vec![start];
         self.bridged.clear();
         let mut blobs = Vec::new();
@@ -488,7 +488,7 @@ impl<'a> Tracker<'a> {
             // A finished attempt: (path, stop) to be judged.
             let done: Option<(Vec<P2>, Stop)> = match event {
                 Event::Border => {
-                    path.push(back_to_border(self.ch, last, sec.d));
+                    path.push(onto_border(self.ch, last, sec.d, 3.0 * self.w));
                     Some((std::mem::take(&mut path), Stop::Border(last)))
                 }
                 Event::Limit => Some((std::mem::take(&mut path), Stop::Lost(last))),
@@ -1549,6 +1549,30 @@ fn nearest(pts: &[P2], p: P2) -> f64 {
         .map(|q| (q - p).norm_squared())
         .fold(f64::INFINITY, f64::min)
         .sqrt()
+}
+
+/// Where the ray `p + t·d` (t ≥ 0) leaves the image rectangle, or, when that is more than
+/// `reach` away, the nearest point of the border: a rope's direction measured at the image
+/// edge can run nearly along it (a rope leaving at a slant, its section cut by the border),
+/// and the ray then meets the border far away, joining the midline to it by a long straight
+/// line over the table.
+fn onto_border(ch: &Channel, p: P2, d: V2, reach: f64) -> P2 {
+    let q = back_to_border(ch, p, d);
+    if (q - p).norm() <= reach {
+        return q;
+    }
+    let (wx, wy) = ((ch.width - 1) as f64, (ch.height - 1) as f64);
+    let sides = [
+        (p.x, P2::new(0.0, p.y)),
+        (wx - p.x, P2::new(wx, p.y)),
+        (p.y, P2::new(p.x, 0.0)),
+        (wy - p.y, P2::new(p.x, wy)),
+    ];
+    let nearest = sides
+        .iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map_or(q, |s| s.1);
+    P2::new(nearest.x.clamp(0.0, wx), nearest.y.clamp(0.0, wy))
 }
 
 /// Where the ray `p + t·d` (t ≥ 0) leaves the image rectangle.
