@@ -36,18 +36,14 @@ pub struct Coarse {
     dist: Distance,
     /// Coarse samples, `gw` a row.
     samples: Vec<u8>,
-    /// Samples of the same grid shifted by half a step both ways (at `G·i + G/2`, `G·j +
-    /// G/2`; 0 past the image), for where the rope may be only: a rope 3 px wide can run
-    /// between the grid's rows or columns for its whole length (a straight stretch from the
-    /// border, say) and show in no sample of it, but not between both grids' (their union is
-    /// a square lattice `G/√2` apart, turned 45°).
-    shifted: Vec<u8>,
     gw: usize,
     gh: usize,
     threshold: f32,
     /// Whether colours are averaged over 3×3 pixels before their distance is taken: on an
     /// image whose noise is a third of the rope's contrast or more (see [`Coarse::new`]).
     denoise: bool,
+    /// [`Coarse::width_estimate`], measured once.
+    width_px: Option<f64>,
 }
 
 /// The coarse pass samples every `G`-th pixel of every `G`-th row.
@@ -70,19 +66,20 @@ impl Coarse {
         if denoise {
             (samples, (threshold, _, _)) = Self::pass(image, &dist, gw, gh, true);
         }
-        let shifted = Self::shifted_pass(image, &dist, gw, gh, denoise);
-        Coarse {
+        let mut coarse = Coarse {
             width: w,
             height: h,
             background,
             dist,
             samples,
-            shifted,
             gw,
             gh,
             threshold,
             denoise,
-        }
+            width_px: None,
+        };
+        coarse.width_px = coarse.measure_width();
+        coarse
     }
 
     /// The coarse samples (colours averaged 3×3 when `denoise`), and from their histogram the
@@ -114,7 +111,11 @@ impl Coarse {
         (samples, threshold_of(&hist))
     }
 
-    /// The samples of the grid shifted by `G/2` both ways (see [`Coarse::shifted`]).
+    /// Samples of the coarse grid shifted by half a step both ways (at `G·i + G/2`, `G·j +
+    /// G/2`; 0 past the image), for where the rope may be only: a rope under `G` px wide can
+    /// run between the grid's rows or columns for its whole length (a straight stretch from
+    /// the border, say) and show in no sample of it, but not between both grids' (their
+    /// union is a square lattice `G/√2` apart, turned 45°).
     fn shifted_pass(
         image: &RgbImage,
         dist: &Distance,
@@ -158,6 +159,10 @@ impl Coarse {
     /// changes counted `1/√2`. Rope ends and noise specks pull it down a little; it only has
     /// to tell a rope of 5 px from one of 10.
     pub fn width_estimate(&self) -> Option<f64> {
+        self.width_px
+    }
+
+    fn measure_width(&self) -> Option<f64> {
         let above = self.threshold.floor().clamp(0.0, 255.0) as u8;
         // Rows of 0/1 rope flags, this one and the one above: sums of flags and of XORs of
         // neighbours, which vectorise.
@@ -208,6 +213,14 @@ impl Channel {
         // only in tiles near coarse samples that are at least half-way to rope, about a tenth
         // of the image for a rope, which is most of the time saved.
         let (tw, th) = (w.div_ceil(T), h.div_ceil(T));
+        // The shifted grid is needed only for a rope under `G` px wide, and is sampled for one
+        // the coarse samples estimate under `2·G` (a wider one always covers whole rows and
+        // columns of the grid): 3–11 % of a trace's time on a rope that does not need it.
+        let shifted = if bin == 1 && coarse.width_estimate().is_none_or(|w| w < 2.0 * G as f64) {
+            Coarse::shifted_pass(image, dist, gw, gh, coarse.denoise)
+        } else {
+            Vec::new()
+        };
         // The tiles holding a coarse sample at least half-way to rope (an integer `v` is above
         // `half` exactly when it is above ⌊half⌋) …
         let half = (threshold * 0.5).floor() as u8;
@@ -221,13 +234,13 @@ impl Channel {
             }
             let hrow = &mut hot[ty * tw..(ty + 1) * tw];
             let row = &coarse.samples[gy * gw..(gy + 1) * gw];
-            let shifted = &coarse.shifted[gy * gw..(gy + 1) * gw];
-            for ((cells, more), hot) in row
-                .chunks(per_tile)
-                .zip(shifted.chunks(per_tile))
-                .zip(hrow.iter_mut())
-            {
-                *hot |= cells.iter().chain(more).any(|&v| v > half);
+            for (cells, hot) in row.chunks(per_tile).zip(hrow.iter_mut()) {
+                *hot |= cells.iter().any(|&v| v > half);
+            }
+            if let Some(row) = shifted.get(gy * gw..(gy + 1) * gw) {
+                for (cells, hot) in row.chunks(per_tile).zip(hrow.iter_mut()) {
+                    *hot |= cells.iter().any(|&v| v > half);
+                }
             }
         }
         // … and their neighbours (a thin rope between samples).
