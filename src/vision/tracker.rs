@@ -1025,7 +1025,7 @@ impl<'a> Tracker<'a> {
         let Some(k) = path.iter().position(|p| inside(p) >= 0.5 * self.w) else {
             return path;
         };
-        if k == 0 || !(path_length(&path[..=k]) > 2.0 * self.w) {
+        if k == 0 || path_length(&path[..=k]) <= 2.0 * self.w {
             return path;
         }
         let Some(ahead) = path[k..]
