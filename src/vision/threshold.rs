@@ -215,7 +215,7 @@ impl Channel {
         let (tw, th) = (w.div_ceil(T), h.div_ceil(T));
         // The shifted grid is needed only for a rope under `G` px wide, and is sampled for one
         // the coarse samples estimate under `2·G` (a wider one always covers whole rows and
-        // columns of the grid): 3–11 % of a trace's time on a rope that does not need it.
+        // columns of the grid): 3–11 % more instructions a trace on a rope that needs none.
         let shifted = if bin == 1 && coarse.width_estimate().is_none_or(|w| w < 2.0 * G as f64) {
             Coarse::shifted_pass(image, dist, gw, gh, coarse.denoise)
         } else {
