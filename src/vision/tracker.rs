@@ -1794,4 +1794,36 @@ mod tests {
             );
         }
     }
+
+    proptest! {
+        /// The midline's ends land on the image border, at the ray's exit when that is within
+        /// reach, and otherwise no farther than the nearest border point.
+        #[test]
+        fn ends_go_onto_the_border_within_reach(
+            x in 0.0f64..63.0,
+            y in 0.0f64..47.0,
+            angle in 0.0f64..std::f64::consts::TAU,
+            reach in 1.0f64..40.0,
+        ) {
+            let ch = Channel::new(&image::RgbImage::new(64, 48));
+            let (wx, wy) = (63.0, 47.0);
+            let p = P2::new(x, y);
+            let d = V2::new(angle.cos(), angle.sin());
+            let q = onto_border(&ch, p, d, reach);
+            let on_border = |q: P2| {
+                (q.x.abs() < 1e-9 || (q.x - wx).abs() < 1e-9 || q.y.abs() < 1e-9
+                    || (q.y - wy).abs() < 1e-9)
+                    && (0.0..=wx).contains(&q.x)
+                    && (0.0..=wy).contains(&q.y)
+            };
+            prop_assert!(on_border(q), "{q:?}");
+            let exit = back_to_border(&ch, p, d);
+            let nearest = x.min(y).min(wx - x).min(wy - y);
+            if (exit - p).norm() <= reach {
+                prop_assert_eq!(q, exit);
+            } else {
+                prop_assert!(((q - p).norm() - nearest).abs() < 1e-9, "{q:?} from {p:?}");
+            }
+        }
+    }
 }
