@@ -140,6 +140,31 @@ fn bench_exact(seed: u64, hard: &[usize], why: &str) {
     }
 }
 
+/// Traces benchmark image `idx` of dataset `seed` (with depth) and asserts it gives the true
+/// Gauss code with a contour RMS error under `max_rms_px`.
+fn bench_exact_within(seed: u64, idx: usize, max_rms_px: f64) {
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    for i in 0..idx {
+        bench::make_recipe(&mut rng, i, i % 9);
+    }
+    let s = bench::make_recipe(&mut rng, idx, idx % 9)
+        .expect("a sample")
+        .render();
+    let o = bench::score(&s, true);
+    let rms = (o.sq_err / o.points as f64).sqrt();
+    assert!(
+        o.gauss_exact,
+        "image {idx}: code {} vs {}",
+        o.code,
+        s.truth.gauss_code()
+    );
+    assert!(
+        rms < max_rms_px,
+        "image {idx}: contour RMS {rms:.2} px over {} points",
+        o.points
+    );
+}
+
 #[test]
 fn vision_rendered_strands_twisted_about_each_other_are_judged_on_their_own_side() {
     // Benchmark images (seed 2) where two strands cross twice a few widths apart at a shallow
@@ -301,21 +326,7 @@ fn vision_rendered_rope_running_along_the_border_starts_where_it_leaves_the_imag
     // sliver, its midline on the border a rope width and more from the rope's own: the image's
     // contour RMS error was 3.99 px (a third of the seed's pooled error). The path now starts
     // where its midline first lies half a width inside, continued straight back to the edge.
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
-    for i in 0..179 {
-        bench::make_recipe(&mut rng, i, i % 9);
-    }
-    let s = bench::make_recipe(&mut rng, 179, 179 % 9)
-        .expect("a sample")
-        .render();
-    let o = bench::score(&s, true);
-    let rms = (o.sq_err / o.points as f64).sqrt();
-    assert!(o.gauss_exact, "code {} vs {}", o.code, s.truth.gauss_code());
-    assert!(
-        rms < 0.6,
-        "contour RMS {rms:.2} px over {} points",
-        o.points
-    );
+    bench_exact_within(3, 179, 0.6);
 }
 
 #[test]
@@ -336,19 +347,5 @@ fn vision_rendered_start_direction_along_the_border_does_not_join_a_far_border_p
     // 350 px away, and the midline began with a straight line across the table (contour RMS
     // 7.85 px). A ray meeting the border more than 3 widths away now gives way to the
     // nearest border point.
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-    for i in 0..16 {
-        bench::make_recipe(&mut rng, i, i % 9);
-    }
-    let s = bench::make_recipe(&mut rng, 16, 16 % 9)
-        .expect("a sample")
-        .render();
-    let o = bench::score(&s, true);
-    let rms = (o.sq_err / o.points as f64).sqrt();
-    assert!(o.gauss_exact, "code {} vs {}", o.code, s.truth.gauss_code());
-    assert!(
-        rms < 1.0,
-        "contour RMS {rms:.2} px over {} points",
-        o.points
-    );
+    bench_exact_within(5, 16, 1.0);
 }

@@ -1025,7 +1025,7 @@ impl<'a> Tracker<'a> {
         let Some(k) = path.iter().position(|p| inside(p) >= 0.5 * self.w) else {
             return path;
         };
-        if k == 0 || path_length(&path[..=k]) <= 2.0 * self.w {
+        if k == 0 || super::length(&path[..=k]) <= 2.0 * self.w {
             return path;
         }
         let Some(ahead) = path[k..]
@@ -1528,10 +1528,6 @@ enum Exit {
 }
 
 /// Whether the polyline's arc length is at most `len`.
-fn path_length(path: &[P2]) -> f64 {
-    path.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
-}
-
 fn length_at_most(path: &[P2], len: f64) -> bool {
     let mut acc = 0.0;
     for s in path.windows(2) {
