@@ -77,6 +77,31 @@ fn vision_rope_not_reaching_the_border_is_an_error() {
 }
 
 #[test]
+fn vision_rope_touching_the_border_with_no_section_to_start_from_is_its_own_error() {
+    // The rope lies inside; all that meets the border is a 6 px sliver two rows deep (the edge
+    // of a rope lying just outside): there is a border run but no cross-section to start a
+    // track from, and the error says so, naming the border pixel, rather than that no rope
+    // reaches the border.
+    let mut img = RgbImage::from_pixel(320, 240, Rgb([0, 0, 0]));
+    for x in 100..200 {
+        for y in 100..110 {
+            img.put_pixel(x, y, Rgb([230, 120, 150]));
+        }
+    }
+    for x in 60..66 {
+        for y in 0..2 {
+            img.put_pixel(x, y, Rgb([230, 120, 150]));
+        }
+    }
+    match vision::trace(&img, None, &cal(&img)).unwrap_err() {
+        VisionError::NoTrackFromBorder { u, v } => {
+            assert!((58.0..68.0).contains(&u) && v < 2.0, "({u}, {v})")
+        }
+        other => panic!("{other}"),
+    }
+}
+
+#[test]
 fn vision_other_blobs_are_named_in_a_warning() {
     let mut img = band();
     for x in 500..540 {

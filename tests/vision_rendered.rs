@@ -349,3 +349,13 @@ fn vision_rendered_start_direction_along_the_border_does_not_join_a_far_border_p
     // nearest border point.
     bench_exact_within(5, 16, 1.0);
 }
+
+#[test]
+fn vision_thin_rope_leaving_the_border_at_a_slant_is_started_on_itself() {
+    // Seed 7 image 143 (a seed no change was tuned on): a 4 px rope leaves the top edge at
+    // about 15 degrees. A step and a half in from its border run's centre is off the rope
+    // (the rope has moved sideways by then), so no start section was found and the image was
+    // refused as not reaching the border. The start is now the nearest rope point that far in
+    // along the run.
+    bench_exact(7, &[143], "thin rope leaving at a slant");
+}

@@ -61,6 +61,12 @@ pub enum VisionError {
          (paper §4.2 assumes it trails out of view); largest rope blob near pixel ({u}, {v})"
     )]
     NoBorderStart { u: f64, v: f64 },
+    #[error(
+        "the rope meets the image border near pixel ({u:.0}, {v:.0}), but no track could be \
+         started there (no rope cross-section found a pixel or two in); move the rope so that it \
+         leaves the image less along the edge"
+    )]
+    NoTrackFromBorder { u: f64, v: f64 },
     #[error("the depth image is {got_w}×{got_h} but the camera image is {want_w}×{want_h}")]
     DepthSize {
         got_w: usize,
@@ -243,7 +249,7 @@ pub fn trace_with(
     }
     let Some(track) = best else {
         let r = to_image(runs[0].centre);
-        return Err(VisionError::NoBorderStart { u: r.x, v: r.y });
+        return Err(VisionError::NoTrackFromBorder { u: r.x, v: r.y });
     };
     let start = to_image(track.path[0]);
     if runs.len() > 1 {

@@ -370,7 +370,16 @@ impl<'a> Tracker<'a> {
     /// Tracks from a border run to the free end.
     pub fn track(&mut self, run: &BorderRun) -> Option<Track> {
         let reach0 = (self.ch.width.max(self.ch.height) as f64 / 8.0).max(8.0);
-        let p0 = run.centre + run.inward * 1.5;
+        // A step and a half in from the run's centre, or, where that is off the rope (a thin
+        // rope leaving at a slant: its run's centre is past the rope's middle a row in), the
+        // nearest rope point that far in along the run.
+        let along = perp(run.inward);
+        let steps = (run.length / 2.0).ceil() as i32 + 2;
+        let p0 = (0..=steps)
+            .flat_map(|t| [t, -t])
+            .map(|t| run.centre + run.inward * 1.5 + along * t as f64)
+            .find(|&p| self.ch.inside(p))
+            .unwrap_or(run.centre + run.inward * 1.5);
         let (wx, wy) = ((self.ch.width - 1) as f64, (self.ch.height - 1) as f64);
         let cut = |q: P2| q.x < 0.25 || q.y < 0.25 || q.x > wx - 0.25 || q.y > wy - 0.25;
         let uncut = |s: &Section| !cut(s.l) && !cut(s.r);
