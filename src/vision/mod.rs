@@ -63,8 +63,9 @@ pub enum VisionError {
     NoBorderStart { u: f64, v: f64 },
     #[error(
         "the rope meets the image border near pixel ({u:.0}, {v:.0}), but no track could be \
-         started there (no rope cross-section found a pixel or two in); move the rope so that it \
-         leaves the image less along the edge"
+         started there (no rope cross-section a pixel or two in, or the track from it ended at \
+         once); move the rope so that it leaves the image more squarely, or give it more \
+         contrast with the table"
     )]
     NoTrackFromBorder { u: f64, v: f64 },
     #[error("the depth image is {got_w}×{got_h} but the camera image is {want_w}×{want_h}")]
@@ -233,7 +234,14 @@ pub fn trace_with(
             break;
         }
         let mut tr = Tracker::new(&ch);
-        let Some(t) = tr.track(run) else { continue };
+        // A track shorter than the rope is wide traced nothing (a start set off the wrong way
+        // that ended at once): no graph can be made of it, and another run may do better.
+        let Some(t) = tr
+            .track(run)
+            .filter(|t| length(&t.path) >= t.width.max(1.0))
+        else {
+            continue;
+        };
         let better = match &best {
             None => true,
             Some(b) => {
