@@ -361,25 +361,10 @@ fn vision_thin_rope_leaving_the_border_at_a_slant_is_started_on_itself() {
 }
 
 #[test]
-fn vision_rendered_track_that_ends_at_once_is_reported_at_its_border_pixel() {
-    // Seed 9 image 193 (still not traced): a 3 px rope in noise leaves the right edge at a
-    // slant, the direction measured a width in came out 70 degrees off, and the track ended
-    // at once, a single point. That was refused as a graph of "1 distinct point"; it is now
-    // refused as a track that could not be started, naming the border pixel.
-    use knotwork::vision::{self, Calibration, VisionError};
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
-    for i in 0..193 {
-        bench::make_recipe(&mut rng, i, i % 9);
-    }
-    let s = bench::make_recipe(&mut rng, 193, 193 % 9)
-        .expect("a sample")
-        .render();
-    let cal = Calibration::from_camera(&s.camera);
-    match vision::trace(&s.rgb, Some(&s.depth), &cal) {
-        Err(VisionError::NoTrackFromBorder { u, v }) => {
-            assert!(u > 630.0 && (90.0..110.0).contains(&v), "({u}, {v})")
-        }
-        Err(e) => panic!("{e}"),
-        Ok(t) => panic!("traced {}", t.graph.gauss_code()),
-    }
+fn vision_rendered_track_that_ends_at_once_is_tried_again_from_the_border_section() {
+    // Seed 9 image 193: a 3 px rope in noise leaves the right edge at a slant, the direction
+    // measured a width in came out 70 degrees off, and the track ended at once, a single
+    // point (refused as a graph of "1 distinct point"). A track under two widths long is now
+    // tried again from the border's own section, and the better kept.
+    bench_exact(9, &[193], "track that ends at once");
 }

@@ -454,7 +454,19 @@ impl<'a> Tracker<'a> {
             None
         };
         let Some(u) = at_border else {
-            return self.track_from(s1);
+            let a = self.track_from(s1);
+            // A track that ended at once (a thin rope in noise, its direction a width in
+            // measured far off) is tried again from the border's own section.
+            if !a
+                .as_ref()
+                .is_some_and(|a| !length_at_most(&a.2.path, 2.0 * self.w))
+            {
+                self.widths.clear();
+                self.forget_visits();
+                let b = self.track_from(s0);
+                return Self::better(a, b);
+            }
+            return a;
         };
         let a = self.track_from(s1);
         if a.as_ref().is_some_and(|a| a.3) {
