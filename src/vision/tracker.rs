@@ -457,9 +457,8 @@ impl<'a> Tracker<'a> {
             let a = self.track_from(s1);
             // A track that ended at once (a thin rope in noise, its direction a width in
             // measured far off) is tried again from the border's own section.
-            if !a
-                .as_ref()
-                .is_some_and(|a| !length_at_most(&a.2.path, 2.0 * self.w))
+            if a.as_ref()
+                .is_none_or(|a| length_at_most(&a.2.path, 2.0 * self.w))
             {
                 self.widths.clear();
                 self.forget_visits();
