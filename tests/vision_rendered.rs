@@ -351,7 +351,7 @@ fn vision_rendered_start_direction_along_the_border_does_not_join_a_far_border_p
 }
 
 #[test]
-fn vision_thin_rope_leaving_the_border_at_a_slant_is_started_on_itself() {
+fn vision_rendered_thin_rope_leaving_the_border_at_a_slant_is_started_on_itself() {
     // Seed 7 image 143 (a seed no change was tuned on): a 4 px rope leaves the top edge at
     // about 15 degrees. A step and a half in from its border run's centre is off the rope
     // (the rope has moved sideways by then), so no start section was found and the image was

@@ -453,27 +453,24 @@ impl<'a> Tracker<'a> {
         } else {
             None
         };
-        let Some(u) = at_border else {
-            let a = self.track_from(s1);
-            // A track that ended at once (a thin rope in noise, its direction a width in
-            // measured far off) is tried again from the border's own section.
-            if a.as_ref()
-                .is_none_or(|a| length_at_most(&a.2.path, 2.0 * self.w))
-            {
-                self.widths.clear();
-                self.forget_visits();
-                let b = self.track_from(s0);
-                return Self::better(a, b);
-            }
-            return a;
-        };
         let a = self.track_from(s1);
-        if a.as_ref().is_some_and(|a| a.3) {
-            return a;
-        }
+        // The second start: the uncut border section when the one a width in was wide and
+        // the track from it is not the answer; else the border's own section when the track
+        // ended at once (a thin rope in noise, its direction a width in measured far off).
+        let retry = match at_border {
+            Some(u) if !a.as_ref().is_some_and(|a| a.3) => Some(u),
+            None if a
+                .as_ref()
+                .is_none_or(|a| length_at_most(&a.2.path, 2.0 * self.w)) =>
+            {
+                Some(s0)
+            }
+            _ => None,
+        };
+        let Some(second) = retry else { return a };
         self.widths.clear();
         self.forget_visits();
-        let b = self.track_from(u);
+        let b = self.track_from(second);
         Self::better(a, b)
     }
 
