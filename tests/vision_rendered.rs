@@ -368,3 +368,17 @@ fn vision_rendered_track_that_ends_at_once_is_tried_again_from_the_border_sectio
     // tried again from the border's own section, and the better kept.
     bench_exact(9, &[193], "track that ends at once");
 }
+
+#[test]
+fn vision_rendered_waist_of_a_shallow_x_is_passed_not_taken_as_the_way_out() {
+    // Where two thin strands cross at 30-50 degrees, their union along the bisector is
+    // little wider than one strand, and the tracker took a section there as the way out of
+    // the blob: turned onto the bisector, it left by the arm ahead that bent least from it,
+    // often the other strand's (a V). Seed 10 image 13 (3.7 px rope, a 40 degree X): the
+    // passes were paired wrongly and the second crossing's over/under came out reversed.
+    // Seed 2 image 23, seed 3 image 186 and seed 5 image 60 were wrong the same way.
+    bench_exact(10, &[13], "waist of a shallow X");
+    bench_exact(2, &[23], "waist of a shallow X");
+    bench_exact(3, &[186], "waist of a shallow X");
+    bench_exact(5, &[60], "waist of a shallow X");
+}

@@ -1272,6 +1272,7 @@ impl<'a> Tracker<'a> {
                         || s.d.dot(&chord) <= 0.0
                         || retraces(path, s.mid(), s.d, 0.8 * w)
                         || self.off_rope(m0, d0, s.mid(), s.d) > w
+                        || self.waist(&s)
                     {
                         continue;
                     }
@@ -1296,6 +1297,68 @@ impl<'a> Tracker<'a> {
             Some((_, s)) => Exit::Continue(vec![s]),
             None => Exit::Ambiguous,
         }
+    }
+
+    /// Whether `s` is the waist of an X, not a way out of its blob: where two thin strands
+    /// cross at a shallow angle their union along the bisector is little wider than one
+    /// strand, so a section there passes for clean, and the track, turned onto the bisector,
+    /// left the X by whichever arm ahead bent least from it (often the other strand's: a V).
+    /// A waist is somewhat wider than the rope (a width and a tenth or more; a true way out
+    /// measures the rope's width); two widths ahead the arms have not parted yet (the rope
+    /// there is wider than one strand: at crossings of about 30–40°, with the camera's blur
+    /// joining the arms' near edges); and four widths ahead they have, into two strands about
+    /// equally far either side of the axis. (A band of two strands side by side stays merged,
+    /// and a strand leaving a loop at a tangent has both strands on one side: sections of
+    /// those are ways on.)
+    fn waist(&self, s: &Section) -> bool {
+        let w = self.w;
+        if s.width() <= 1.1 * w {
+            return false;
+        }
+        // Two widths ahead: rope, and wider than one strand (the arms not yet parted).
+        let ahead = s.mid() + s.d * (2.0 * w);
+        if !(self.ch.contains(ahead) && self.ch.sample(ahead) > self.ch.threshold)
+            || self
+                .section(ahead, s.d, 1.5 * w + 2.0)
+                .is_some_and(|a| a.width() <= 1.4 * w + 1.0)
+        {
+            return false;
+        }
+        // Four widths ahead: two strands about equally far either side of the axis (the
+        // arms of an X about its bisector), parted by a gap.
+        let far = self.runs_across(s.mid() + s.d * (4.0 * w), perp(s.d), 3.0 * w);
+        let centre = |&(a, b): &(f64, f64)| 0.5 * (a + b);
+        far.len() == 2
+            && far.iter().all(|&(a, b)| b - a <= 1.6 * w + 1.0)
+            && (centre(&far[0]) + centre(&far[1])).abs()
+                <= 0.35 * (centre(&far[1]) - centre(&far[0]))
+            && far[1].0 - far[0].1 >= 0.5 * w
+    }
+
+    /// The runs of rope (at least 0.4 widths long) along `p + t·n` for |t| ≤ `half`, as
+    /// (first t, last t); none when rope runs on past the far end.
+    fn runs_across(&self, p: P2, n: V2, half: f64) -> Vec<(f64, f64)> {
+        let th = self.ch.threshold;
+        let rope = |q: P2| self.ch.contains(q) && self.ch.sample(q) > th;
+        let mut runs = Vec::new();
+        let mut open: Option<f64> = None;
+        let mut t = -half;
+        while t <= half {
+            match (rope(p + n * t), open) {
+                (true, None) => open = Some(t),
+                (false, Some(a)) => {
+                    runs.push((a, t));
+                    open = None;
+                }
+                _ => {}
+            }
+            t += 0.5;
+        }
+        if open.is_some() {
+            return Vec::new();
+        }
+        runs.retain(|&(a, b)| b - a >= 0.4 * self.w);
+        runs
     }
 
     /// How much of the midline through a blob, the cubic Hermite from `a` (direction `da`) to
@@ -1757,6 +1820,70 @@ fn bending(a: P2, da: V2, b: P2, db: V2) -> f64 {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    /// A dark table with bright straight strands `width` px across, each through `c` at the
+    /// given angle (degrees from the x axis).
+    fn strands(width: f64, c: P2, angles: &[f64]) -> image::RgbImage {
+        let mut img = image::RgbImage::from_pixel(200, 200, image::Rgb([90, 70, 50]));
+        for y in 0..200 {
+            for x in 0..200 {
+                let p = P2::new(x as f64, y as f64) - c;
+                let on = angles.iter().any(|a| {
+                    let d = V2::new(a.to_radians().cos(), a.to_radians().sin());
+                    (p.x * d.y - p.y * d.x).abs() <= width / 2.0
+                });
+                if on {
+                    img.put_pixel(x, y, image::Rgb([225, 215, 180]));
+                }
+            }
+        }
+        img
+    }
+
+    fn tracker_on(ch: &Channel, width: f64) -> Tracker<'_> {
+        let mut t = Tracker::new(ch);
+        t.w = width;
+        t
+    }
+
+    #[test]
+    fn the_waist_of_a_shallow_x_is_no_way_out_but_a_strand_is() {
+        // Two 4 px strands crossing at 36° through (100, 100), along 72° and 108°, blurred as
+        // the camera blurs: the narrowest section at the centre runs along the bisector (90°)
+        // and is wider than the rope; two widths on, the arms still touch.
+        let width = 4.0;
+        let c = P2::new(100.0, 100.0);
+        let blurred = |angles: &[f64]| {
+            let img = strands(width, c, angles);
+            image::imageops::blur(&img, 0.8)
+        };
+        let down = V2::new(0.0, 1.0);
+        let span = 35f64.to_radians();
+        let img = blurred(&[72.0, 108.0]);
+        let ch = Channel::new(&img);
+        let t = tracker_on(&ch, width);
+        let s = t.acquire(c, down, span, 1.5 * width + 2.0).unwrap();
+        assert!(s.width() > 1.1 * width, "waist {:.2} px", s.width());
+        assert!(s.d.dot(&down).abs() > 0.95, "waist along {:?}", s.d);
+        assert!(t.waist(&s));
+        // One arm, eight widths out from the centre: a strand, a way on.
+        let d = V2::new(72f64.to_radians().cos(), 72f64.to_radians().sin());
+        let arm = t.acquire(c + d * 32.0, d, span, 1.5 * width + 2.0).unwrap();
+        assert!(!t.waist(&arm));
+        // A steep X (90°): its centre section is not a waist.
+        let img = blurred(&[45.0, 135.0]);
+        let ch = Channel::new(&img);
+        let t = tracker_on(&ch, width);
+        let s = t.acquire(c, down, span, 1.5 * width + 2.0).unwrap();
+        assert!(!t.waist(&s), "steep X: {:.2} px along {:?}", s.width(), s.d);
+        // Two strands 5° apart (a band parting slowly): two widths ahead of the centre they
+        // are still one band, four widths ahead not yet two strands with a gap.
+        let img = blurred(&[90.0, 95.0]);
+        let ch = Channel::new(&img);
+        let t = tracker_on(&ch, width);
+        let s = t.acquire(c, down, span, 1.5 * width + 2.0).unwrap();
+        assert!(!t.waist(&s), "band: {:.2} px along {:?}", s.width(), s.d);
+    }
 
     /// The loop cut without the skip or the box test: every piece within the window is
     /// intersected with the new one.
