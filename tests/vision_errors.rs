@@ -323,3 +323,50 @@ fn vision_wide_rope_is_traced_binned_and_reported_in_image_pixels() {
         other => panic!("{other}"),
     }
 }
+
+/// A straight rope 6 px wide from the right border at v = 120 to its free end 250 px on,
+/// leaving the border at `slant` degrees from the border's normal.
+fn slanted(slant: f64) -> (RgbImage, f64, f64) {
+    let mut img = RgbImage::from_pixel(640, 480, Rgb([90, 70, 50]));
+    let (a, d) = (
+        (640.0, 120.0),
+        (-slant.to_radians().cos(), slant.to_radians().sin()),
+    );
+    for y in 0..480u32 {
+        for x in 0..640u32 {
+            let (px, py) = (x as f64 + 0.5 - a.0, y as f64 + 0.5 - a.1);
+            let t = px * d.0 + py * d.1;
+            if (0.0..=250.0).contains(&t) && (px * d.1 - py * d.0).abs() <= 3.0 {
+                img.put_pixel(x, y, Rgb([60, 110, 220]));
+            }
+        }
+    }
+    (img, a.0 + 250.0 * d.0, a.1 + 250.0 * d.1)
+}
+
+#[test]
+fn vision_rope_leaving_the_border_at_a_slant_is_traced_along_its_middle_to_its_end() {
+    // From square to the border to 72 degrees off square: the midline within 1.5 px of the
+    // rope's centreline (measured: 0.47 px at most, 1.38 at 65 degrees, where the first two
+    // points are from the border's sliver), the free end at the tip. (At 75 degrees the
+    // start is 11 px down the border from where the centreline meets it: not yet mended.)
+    for slant in [0.0, 45.0, 60.0, 65.0, 70.0, 72.0] {
+        let (img, ex, ey) = slanted(slant);
+        let t = vision::trace(&img, None, &cal(&img)).unwrap();
+        // Distance from the rope's centreline, through (640, 120) and the end.
+        let (dx, dy) = ((ex - 640.0) / 250.0, (ey - 120.0) / 250.0);
+        let off = |p: &knotwork::geometry::P2| ((p.x - 640.0) * dy - (p.y - 120.0) * dx).abs();
+        let end = *t.pixel_path.last().unwrap();
+        let start = t.pixel_path[0];
+        let worst = t.pixel_path.iter().map(off).fold(0.0, f64::max);
+        assert!(
+            (end.x - ex).hypot(end.y - ey) < 5.0,
+            "slant {slant}: free end at {end:?}, rope ends at ({ex:.1}, {ey:.1})"
+        );
+        assert!(start.x > 638.0, "slant {slant}: standing end at {start:?}");
+        assert!(
+            worst < 1.5,
+            "slant {slant}: midline {worst:.2} px off the rope's"
+        );
+    }
+}

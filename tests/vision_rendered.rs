@@ -382,3 +382,13 @@ fn vision_rendered_waist_of_a_shallow_x_is_passed_not_taken_as_the_way_out() {
     bench_exact(3, &[186], "waist of a shallow X");
     bench_exact(5, &[60], "waist of a shallow X");
 }
+
+#[test]
+fn vision_rendered_rope_with_no_whole_section_at_the_border_is_started_further_in() {
+    // Seed 11 image 97 (a seed no change was tuned on): a 6 px rope leaves the right edge at
+    // a steep slant. Every section across it on its border run met the border, the
+    // narrowest ran along the border, and every start there ended after a few points: the
+    // trace was a 5-point "rope" with no crossings, and no error. When every start at the
+    // border ends at once, the rope is now started again two to four widths in.
+    bench_exact(11, &[97], "no whole section at the border");
+}

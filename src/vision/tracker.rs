@@ -395,16 +395,61 @@ impl<'a> Tracker<'a> {
                 .filter(|u| u.d.dot(&s0.d).abs() < 25f64.to_radians().cos())
         };
         let a = self.track_from_border(p0, run, s0, reach0, &uncut);
-        let Some(u) = other else {
-            return a.map(|a| a.2);
+        let found = match other {
+            Some(u) if !a.as_ref().is_some_and(|a| a.3) => {
+                self.widths.clear();
+                self.forget_visits();
+                let b = self.track_from_border(p0, run, u, reach0, &uncut);
+                Self::better(a, b)
+            }
+            _ => a,
         };
-        if a.as_ref().is_some_and(|a| a.3) {
-            return a.map(|a| a.2);
+        // That is the track unless every start at the border ended at once (or none began): a
+        // rope leaving at a steep slant may have no whole section on its border run (each
+        // one across the rope there meets the border, and the narrowest runs along it). It
+        // is then started again a few widths in, where it is whole.
+        if found
+            .as_ref()
+            .is_some_and(|f| !length_at_most(&f.2.path, 2.0 * self.w))
+        {
+            return found.map(|f| f.2);
         }
+        let Some(deep) = self.deeper_start(run, reach0, &uncut) else {
+            return found.map(|f| f.2);
+        };
+        // Its midline starts where the rope's line meets the border, or at the run's centre
+        // where that is off the run.
+        let exit = back_to_border(self.ch, deep.mid(), -deep.d);
+        let start = if (exit - run.centre).norm() <= 0.5 * run.length + deep.width() {
+            exit
+        } else {
+            run.centre
+        };
         self.widths.clear();
         self.forget_visits();
-        let b = self.track_from_border(p0, run, u, reach0, &uncut);
-        Self::better(a, b).map(|t| t.2)
+        let c = self.track_from_at(deep, start);
+        Self::better(found, c).map(|t| t.2)
+    }
+
+    /// An uncut section two to four widths in from a border run: on the line that far in,
+    /// parallel to the border, the rope crossing it nearest the run's centre.
+    fn deeper_start(
+        &self,
+        run: &BorderRun,
+        reach: f64,
+        uncut: &dyn Fn(&Section) -> bool,
+    ) -> Option<Section> {
+        let w = self.w;
+        let along = perp(run.inward);
+        [2.0, 3.0, 4.0].into_iter().find_map(|k| {
+            let c = run.centre + run.inward * (k * w + 1.5);
+            let (a, b) = self
+                .runs_across(c, along, run.length + 2.0 * k * w)
+                .into_iter()
+                .min_by(|x, y| (x.0 + x.1).abs().total_cmp(&(y.0 + y.1).abs()))?;
+            let q = c + along * (0.5 * (a + b));
+            self.acquire_if(q, run.inward, 85f64.to_radians(), reach, uncut)
+        })
     }
 
     /// Of two tracks with their ranks and untraced rope, the one that ranks higher, then
@@ -478,10 +523,14 @@ impl<'a> Tracker<'a> {
     /// end: the best track with its rank (free end 2, border 1, else 0), its untraced rope
     /// (pixels), and whether that is little enough to be the answer.
     fn track_from(&mut self, s1: Section) -> Option<(i32, usize, Track, bool)> {
-        self.w = s1.width().max(1.0);
         // The midline starts on the border, on the line back along the rope's direction.
-        let m1 = s1.mid();
-        let start = onto_border(self.ch, m1, -s1.d, 3.0 * self.w);
+        let start = onto_border(self.ch, s1.mid(), -s1.d, 3.0 * s1.width().max(1.0));
+        self.track_from_at(s1, start)
+    }
+
+    /// [`Tracker::track_from`] with the midline's first point given.
+    fn track_from_at(&mut self, s1: Section, start: P2) -> Option<(i32, usize, Track, bool)> {
+        self.w = s1.width().max(1.0);
         let mut path = vec![start];
         self.bridged.clear();
         let mut blobs = Vec::new();
