@@ -232,11 +232,22 @@ fn vision_a_heap_of_rope_is_refused_or_traced_sanely_never_garbage() {
         }
     }
     match vision::trace(&img, None, &cal(&img)) {
-        Ok(t) => assert!(
-            t.graph.crossings.len() <= vision::MAX_CROSSINGS,
-            "{} crossings",
-            t.graph.crossings.len()
-        ),
+        Ok(t) => {
+            assert!(
+                t.graph.crossings.len() <= vision::MAX_CROSSINGS,
+                "{} crossings",
+                t.graph.crossings.len()
+            );
+            // No rope path covers the heap: the trace says it covered only part of the rope
+            // (measured: 16 %), and where it stopped.
+            assert!(
+                t.warnings.iter().any(|w| w
+                    .contains("of the rope this trace starts on was traced")
+                    && w.contains("stopped near (")),
+                "{:?}",
+                t.warnings
+            );
+        }
         Err(e) => {
             let m = e.to_string();
             assert!(m.contains("pixel ("), "the error says where: {m}");

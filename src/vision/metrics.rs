@@ -93,8 +93,8 @@ pub fn coarse_blobs(ch: &Channel, factor: usize) -> Blobs {
     }
 }
 
-/// Centres of the blobs the path never touches, largest first.
-pub fn blobs_off_path(blobs: &Blobs, path: &[P2], _factor: usize) -> Vec<P2> {
+/// Which blobs the path touches, by label.
+fn touched(blobs: &Blobs, path: &[P2]) -> Vec<bool> {
     let f = blobs.factor as f64;
     // Labels run 1..=last blob's label; a flag per label (a hash set of them cost more than
     // the census itself).
@@ -114,12 +114,20 @@ pub fn blobs_off_path(blobs: &Blobs, path: &[P2], _factor: usize) -> Vec<P2> {
             }
         }
     }
-    blobs
-        .list
-        .iter()
-        .filter(|b| !touched[b.label as usize])
-        .map(|b| b.centre)
-        .collect()
+    touched
+}
+
+/// The blobs the path never touches (centres, largest first), and the area (pixels) of
+/// those it does: the rope it was traced on.
+pub fn split_by_path(blobs: &Blobs, path: &[P2]) -> (Vec<P2>, f64) {
+    let touched = touched(blobs, path);
+    let (on, off): (Vec<&Blob>, Vec<&Blob>) =
+        blobs.list.iter().partition(|b| touched[b.label as usize]);
+    let cells: usize = on.iter().map(|b| b.cells).sum();
+    (
+        off.into_iter().map(|b| b.centre).collect(),
+        (cells * blobs.factor * blobs.factor) as f64,
+    )
 }
 
 /// The real-photo coverage metric: the centreline drawn as a polyline of width

@@ -268,10 +268,8 @@ pub fn trace_with(
             start.y
         ));
     }
-    let others: Vec<P2> = metrics::blobs_off_path(&blobs, &track.path, 4)
-        .into_iter()
-        .map(to_image)
-        .collect();
+    let (others, rope_area) = metrics::split_by_path(&blobs, &track.path);
+    let others: Vec<P2> = others.into_iter().map(to_image).collect();
     if !others.is_empty() {
         warnings.push(format!(
             "{} other blob(s) ignored (largest near pixel ({:.0}, {:.0})); traced the one \
@@ -281,6 +279,24 @@ pub fn trace_with(
             others[0].y,
             start.x,
             start.y
+        ));
+    }
+    // A track can reach what looks like a free end having traced only part of the rope (a
+    // start set off the wrong way that ended at once): the graph is then of that part. The
+    // rope it was traced on, midline length times width, against that blob's area, is 0.73
+    // at the least on the rendered benchmark (seeds 1-12, 200 images each) and 0.99 on the
+    // real photos; a 5-point track on a whole rope was 0.01, one into a heap 0.16.
+    let covered = length(&track.path) * track.width / rope_area.max(1.0);
+    if covered < MIN_COVERED {
+        let end = track.path.last().map_or(start, |&p| to_image(p));
+        warnings.push(format!(
+            "only about {:.0} % of the rope this trace starts on was traced ({:.0} px of \
+             midline); tracking stopped near ({:.0}, {:.0}): the graph is of that part \
+             alone (check the image there, and where the rope meets the border)",
+            100.0 * covered,
+            length(&track.path) * scale,
+            end.x + 0.5,
+            end.y + 0.5
         ));
     }
     if let Stop::Border(p) = track.stop {
@@ -346,6 +362,10 @@ pub fn trace_with(
         _ => Ok(traced),
     }
 }
+
+/// The least share of the rope's blob that a trace covers (midline length × width over the
+/// blob's area) without a warning that it stopped early.
+const MIN_COVERED: f64 = 0.5;
 
 /// A self-intersection of a polyline: (segment i, segment j > i + 1, point).
 type Intersection = (usize, usize, P2);
