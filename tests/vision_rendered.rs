@@ -392,3 +392,13 @@ fn vision_rendered_rope_with_no_whole_section_at_the_border_is_started_further_i
     // border ends at once, the rope is now started again two to four widths in.
     bench_exact(11, &[97], "no whole section at the border");
 }
+
+#[test]
+fn vision_rendered_incoming_arm_is_the_one_just_traced_when_the_blob_is_entered_at_its_centre() {
+    // Seed 11 image 30: a 4 px rope crosses itself at about 60 degrees. The blob was entered
+    // 2 px from the centre of the circle its four arms were found on, and the direction back
+    // to the entry pointed between two arms; the arm taken for the incoming one was the
+    // other strand's, its opposite was a V, and the crossing vanished (2 crossings traced as
+    // 1). The incoming arm there is now the one the path's last six widths run along.
+    bench_exact(11, &[30], "blob entered at its centre");
+}

@@ -1515,12 +1515,24 @@ impl<'a> Tracker<'a> {
             }
         };
         let unit = |v: V2| v / v.norm().max(1e-9);
+        // The incoming arm: the one in the direction back to where the blob was entered. Where
+        // the blob was entered within a width of the circle's centre and that direction
+        // points between two arms (a V was then taken for the X's opposite), it is the one
+        // on the rope just traced, which the path's last six widths of arc run along.
         let back = unit(m0 - c);
-        let toward = |i: usize, d: V2| unit(arms[i].mid() - c).dot(&d);
-        let Some(inc) = (0..4).max_by(|&i, &j| toward(i, back).total_cmp(&toward(j, back))) else {
+        let toward = |i: usize| unit(arms[i].mid() - c).dot(&back);
+        let Some(mut inc) = (0..4).max_by(|&i, &j| toward(i).total_cmp(&toward(j))) else {
             return;
         };
-        if toward(inc, back) < 0.5 {
+        if (m0 - c).norm() < w && toward(inc) < 0.9 {
+            let tail = &path[arc_back(path, 6.0 * w)..];
+            let off_tail = |i: usize| nearest(tail, arms[i].mid());
+            if let Some(on) = (0..4).min_by(|&i, &j| off_tail(i).total_cmp(&off_tail(j)))
+                && off_tail(on) <= w
+            {
+                inc = on;
+            }
+        } else if toward(inc) < 0.5 {
             return;
         }
         let join = |a: &Section, b: &Section| {
@@ -1561,13 +1573,7 @@ impl<'a> Tracker<'a> {
     /// Index of the last path point more than four widths of arc before the end: the points
     /// up to there are rope traced before, not the stretch that just arrived.
     fn earlier_end(&self, path: &[P2]) -> usize {
-        let mut k = path.len().saturating_sub(1);
-        let mut acc = 0.0;
-        while k > 0 && acc < 4.0 * self.w {
-            acc += (path[k] - path[k - 1]).norm();
-            k -= 1;
-        }
-        k
+        arc_back(path, 4.0 * self.w)
     }
 
     /// Whether `p` lies on rope traced before (within a width and a half of its midline).
@@ -1666,6 +1672,18 @@ fn length_at_most(path: &[P2], len: f64) -> bool {
         }
     }
     true
+}
+
+/// Index of the last point of the polyline more than `len` of arc before its end (0 when
+/// it is no longer).
+fn arc_back(path: &[P2], len: f64) -> usize {
+    let mut k = path.len().saturating_sub(1);
+    let mut acc = 0.0;
+    while k > 0 && acc < len {
+        acc += (path[k] - path[k - 1]).norm();
+        k -= 1;
+    }
+    k
 }
 
 /// Distance from `p` to the nearest of `pts` (infinite when there are none).
