@@ -402,3 +402,25 @@ fn vision_rendered_incoming_arm_is_the_one_just_traced_when_the_blob_is_entered_
     // 1). The incoming arm there is now the one the path's last six widths run along.
     bench_exact(11, &[30], "blob entered at its centre");
 }
+
+#[test]
+fn vision_rendered_blob_entered_at_its_centre_where_the_arm_readings_disagree_bends_least() {
+    // Seed 11 images 52, 79 and 134, seed 9 image 61, seed 10 image 79 (none tuned on
+    // before): each blob was entered within a width of the centre of its arms' circle, and
+    // the direction back to the entry pointed squarely at an arm that was not the rope just
+    // traced. Taken as the incoming arm, its opposite was a V, and a crossing vanished or
+    // came out reversed. The incoming arm there is now the one the path's last six widths
+    // run along, and where the two readings disagree the least-bending pairing decides.
+    bench_exact(
+        11,
+        &[52, 79, 134],
+        "arm readings disagree at a blob's centre",
+    );
+    bench_exact(9, &[61], "arm readings disagree at a blob's centre");
+    bench_exact(10, &[79], "arm readings disagree at a blob's centre");
+    // Two strands lying side by side in a long band (seed 4 image 6, seed 7 image 86): with
+    // the true incoming arm, "the opposite arm first" swaps them (a band's arms come round the
+    // circle in the same order as an X's); the least bending keeps each on its own side.
+    bench_exact(4, &[6], "band of strands side by side");
+    bench_exact(7, &[86], "band of strands side by side");
+}

@@ -1516,20 +1516,24 @@ impl<'a> Tracker<'a> {
         };
         let unit = |v: V2| v / v.norm().max(1e-9);
         // The incoming arm: the one in the direction back to where the blob was entered. Where
-        // the blob was entered within a width of the circle's centre and that direction
-        // points between two arms (a V was then taken for the X's opposite), it is the one
-        // on the rope just traced, which the path's last six widths of arc run along.
+        // the blob was entered within a width of the circle's centre, that direction says
+        // little (it may point between two arms, or at the other strand's), and the incoming
+        // arm is the one on the rope just traced, which the path's last six widths of arc run
+        // along.
         let back = unit(m0 - c);
         let toward = |i: usize| unit(arms[i].mid() - c).dot(&back);
         let Some(mut inc) = (0..4).max_by(|&i, &j| toward(i).total_cmp(&toward(j))) else {
             return;
         };
-        if (m0 - c).norm() < w && toward(inc) < 0.9 {
+        // Whether the circle's order is no guide (see below).
+        let mut by_bending = false;
+        if (m0 - c).norm() < w {
             let tail = &path[arc_back(path, 6.0 * w)..];
             let off_tail = |i: usize| nearest(tail, arms[i].mid());
             if let Some(on) = (0..4).min_by(|&i, &j| off_tail(i).total_cmp(&off_tail(j)))
                 && off_tail(on) <= w
             {
+                by_bending = on != inc;
                 inc = on;
             }
         } else if toward(inc) < 0.5 {
@@ -1541,7 +1545,11 @@ impl<'a> Tracker<'a> {
         // The arms come in order round the circle, so the arm opposite the incoming one is
         // the pairing whose two strands cross: it goes first whatever the bending says (at a
         // shallow crossing of curving strands the three pairings bend about equally, and the
-        // arm directions measured two widths out are too rough to tell them apart).
+        // arm directions measured two widths out are too rough to tell them apart). Not where
+        // the two readings of the incoming arm disagree: the blob, entered at its centre, is
+        // then a long merge (two strands side by side, which keep to their own sides, or a
+        // crossing inside such a band), whose arms come round the circle in the same order
+        // as an X's, and the least bending decides.
         let opposite = (inc + 2) % 4;
         let mut paired: Vec<(f64, Section)> = (0..4)
             .filter(|&j| {
@@ -1553,7 +1561,14 @@ impl<'a> Tracker<'a> {
             .map(|j| {
                 let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
                 let cost = join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]);
-                (if j == opposite { -1.0 } else { cost }, arms[j])
+                (
+                    if j == opposite && !by_bending {
+                        -1.0
+                    } else {
+                        cost
+                    },
+                    arms[j],
+                )
             })
             .collect();
         if paired.is_empty() {
