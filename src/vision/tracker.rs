@@ -20,7 +20,10 @@
 //!
 //! Which strand is the continuation is settled by the crossing as a whole (mBEST): the four
 //! arms leaving the blob are found on a circle about it, and the arm opposite the incoming
-//! one round the circle, the pairing in which the two strands cross, is taken first; the
+//! one round the circle, the pairing in which the two strands cross, is taken first (except
+//! where a blob entered at its centre gives two readings of the incoming arm: a long merge,
+//! whose arms come round in an X's order though its strands may only lie side by side, and
+//! the least bending decides); the
 //! other arms, by the total bending of their pairing, and then ending the rope inside the
 //! blob (a free end lying across another strand) are kept as choices to go back to when the
 //! track later runs along traced rope again or leaves rope untraced.
