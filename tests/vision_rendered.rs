@@ -424,3 +424,71 @@ fn vision_rendered_blob_entered_at_its_centre_where_the_arm_readings_disagree_be
     bench_exact(4, &[6], "band of strands side by side");
     bench_exact(7, &[86], "band of strands side by side");
 }
+
+#[test]
+fn vision_rendered_depth_lifts_are_the_true_crossings() {
+    // The patches of rope standing more than a diameter and a half above the table pair off
+    // one to one with the true crossings (each within a width and a half), on 40 benchmark
+    // images of a seed not tuned on (0 to 8 crossings, every preset).
+    use knotwork::vision::{Calibration, Channel, lifts, threshold::Coarse};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(13);
+    let (mut crossings, mut images) = (0, 0);
+    for i in 0..40 {
+        let Some(r) = bench::make_recipe(&mut rng, i, i % 9) else {
+            continue;
+        };
+        let s = r.render();
+        let cal = Calibration::from_camera(&s.camera);
+        let ch = Channel::new(&s.rgb);
+        let w = Coarse::new(&s.rgb).width_estimate().expect("a rope width");
+        let found = lifts::lift_patches(
+            &s.depth,
+            |x, y| ch.inside_px(x as i64, y as i64),
+            0.5 * w * w,
+        )
+        .expect("the rendered depth shows the table and the rope");
+        let truth: Vec<_> = s
+            .truth
+            .crossings
+            .iter()
+            .map(|c| cal.to_pixel(c.at))
+            .collect();
+        assert_eq!(
+            found.len(),
+            truth.len(),
+            "image {i} ({}): {} patches for {} crossings",
+            s.preset,
+            found.len(),
+            truth.len()
+        );
+        for t in &truth {
+            let near = found
+                .iter()
+                .filter(|l| (l.centre - t).norm() < 1.5 * w)
+                .count();
+            assert_eq!(
+                near, 1,
+                "image {i}: {near} patches within 1.5 widths of the crossing at {t:?}"
+            );
+        }
+        crossings += truth.len();
+        images += 1;
+    }
+    assert!(
+        images >= 35 && crossings >= 80,
+        "{images} images, {crossings} crossings"
+    );
+}
+
+#[test]
+fn vision_rendered_track_whose_crossings_the_depth_does_not_show_is_not_the_answer() {
+    // Seed 1 image 439, seed 5 image 41, seed 6 image 41, seed 8 image 49, seed 11 image 7:
+    // the first whole track had no touch, but a crossing where the depth shows none (two
+    // strands touching, passed as a crossing) or none where it shows one (a crossing passed
+    // as a V). Such a track is now kept only until the other choices near there are tried.
+    bench_exact(1, &[439], "crossings the depth does not show");
+    bench_exact(5, &[41], "crossings the depth does not show");
+    bench_exact(6, &[41], "crossings the depth does not show");
+    bench_exact(8, &[49], "crossings the depth does not show");
+    bench_exact(11, &[7], "crossings the depth does not show");
+}

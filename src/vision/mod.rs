@@ -11,6 +11,7 @@
 pub mod bench;
 pub mod border;
 pub mod calibration;
+pub mod lifts;
 pub mod metrics;
 pub mod over_under;
 pub mod overlay;
@@ -186,13 +187,13 @@ pub fn trace_with(
     // rendered benchmark's 3.5–8.5 px ropes, at a quarter or a ninth of the pixels and a half
     // or a third of the midline points. The midline comes back to image pixels through
     // `to_image`; everything after tracking works at full resolution.
-    let bin = coarse
-        .width_estimate()
-        .map_or(1, |w| ((w / BINNED_WIDTH_PX).floor() as usize).clamp(1, 3));
+    let coarse_width = coarse.width_estimate();
+    let bin = coarse_width.map_or(1, |w| ((w / BINNED_WIDTH_PX).floor() as usize).clamp(1, 3));
     let ch = Channel::binned(image, coarse, bin);
     let scale = bin as f64;
     // Tracker coordinates (channel pixel centres at integers) to image ones (likewise).
     let to_image = |p: P2| P2::new(scale * p.x, scale * p.y) + V2::repeat(0.5 * (scale - 1.0));
+    let from_image = |q: P2| P2::from((q - V2::repeat(0.5 * (scale - 1.0))).coords / scale);
     let blobs = metrics::coarse_blobs(&ch, 4);
     if blobs.is_empty() {
         return Err(VisionError::NoRope {
@@ -223,6 +224,65 @@ pub fn trace_with(
     // free end and is longest: where the rope only touches the border, the track from there
     // covers only part of the rope. With a hint, the runs near it are tried first and the
     // first good track from them wins.
+    // The tracker works with pixel centres at integer coordinates; the camera's pixel u
+    // covers [u, u + 1), so its centre is at u + 0.5.
+    // A point on the binned channel's border is on the image's (bin · x + ½ would leave
+    // the standing end half a pixel inside).
+    let (cw, chh) = ((ch.width - 1) as f64, (ch.height - 1) as f64);
+    let (fw, fh) = ((iw - 1) as f64, (ih - 1) as f64);
+    let edge = |v: f64, last: f64, full_last: f64, mapped: f64| {
+        if v <= 0.0 {
+            0.0
+        } else if v >= last {
+            full_last
+        } else {
+            mapped
+        }
+    };
+    let track_image = |pts: &[P2]| -> Vec<P2> {
+        pts.iter()
+            .map(|&p| {
+                let q = to_image(p);
+                let q = P2::new(edge(p.x, cw, fw, q.x), edge(p.y, chh, fh, q.y));
+                q + V2::new(0.5, 0.5)
+            })
+            .collect()
+    };
+    // The midline as the graph will have it (image pixels), and its crossings: the free end
+    // pulled off strands it only abuts (by depth), weaving through shared patches untangled.
+    let graph_midline = |mut path: Vec<P2>, width: f64, free_end: bool| {
+        let mut xs = self_intersections(&path);
+        if let (Some(d), true) = (depth, free_end)
+            && end_off_strands(&mut path, width, d, &xs)
+        {
+            xs = self_intersections(&path);
+        }
+        let crossings = untangle(&mut path, width, xs);
+        (path, crossings)
+    };
+    // The crossings the depth image shows, and a judge of finished tracks by them: where the
+    // graph a track makes has a crossing no patch explains, or a patch with no crossing.
+    let lifts = depth.and_then(|d| {
+        let w = coarse_width.unwrap_or(4.0);
+        let rope = |x: usize, y: usize| ch.inside(from_image(P2::new(x as f64, y as f64)));
+        lifts::lift_patches(d, rope, 0.5 * w * w)
+    });
+    // The last track judged (tracker pixels) and its graph midline: most often the answer,
+    // whose midline is then not made twice.
+    let judged: std::cell::RefCell<Option<(Vec<P2>, Midline)>> = Default::default();
+    let judge = |path: &[P2], width: f64| -> Vec<P2> {
+        let Some(lifts) = &lifts else {
+            return Vec::new();
+        };
+        let midline = graph_midline(track_image(path), width * scale, true);
+        // (The lifts' pixel centres are at integers.)
+        let crossings: Vec<P2> = midline.1.iter().map(|x| x.2 - V2::new(0.5, 0.5)).collect();
+        *judged.borrow_mut() = Some((path.to_vec(), midline));
+        lifts::unexplained(lifts, &crossings, 2.5 * width * scale)
+            .into_iter()
+            .map(from_image)
+            .collect()
+    };
     let mut best: Option<tracker::Track> = None;
     let rank = |t: &tracker::Track| match t.stop {
         Stop::FreeEnd => 2,
@@ -233,7 +293,8 @@ pub fn trace_with(
         if hinted > 0 && k >= hinted && best.is_some() {
             break;
         }
-        let mut tr = Tracker::new(&ch);
+        let mut tr =
+            Tracker::new(&ch).with_judge(lifts.is_some().then_some(&judge as tracker::Judge));
         // A track shorter than the rope is wide traced nothing (a start set off the wrong way
         // that ended at once): no graph can be made of it, and another run may do better.
         let Some(t) = tr
@@ -306,38 +367,11 @@ pub fn trace_with(
             p.x, p.y
         ));
     }
-    // The tracker works with pixel centres at integer coordinates; the camera's pixel u
-    // covers [u, u + 1), so its centre is at u + 0.5.
-    // A point on the binned channel's border is on the image's (bin · x + ½ would leave
-    // the standing end half a pixel inside).
-    let (cw, chh) = ((ch.width - 1) as f64, (ch.height - 1) as f64);
-    let (fw, fh) = ((iw - 1) as f64, (ih - 1) as f64);
-    let edge = |v: f64, last: f64, full_last: f64, mapped: f64| {
-        if v <= 0.0 {
-            0.0
-        } else if v >= last {
-            full_last
-        } else {
-            mapped
-        }
-    };
-    let mut path: Vec<P2> = track
-        .path
-        .iter()
-        .map(|&p| {
-            let q = to_image(p);
-            let q = P2::new(edge(p.x, cw, fw, q.x), edge(p.y, chh, fh, q.y));
-            q + V2::new(0.5, 0.5)
-        })
-        .collect();
     let width = track.width * scale;
-    let mut xs = self_intersections(&path);
-    if let (Some(d), Stop::FreeEnd) = (depth, track.stop)
-        && end_off_strands(&mut path, width, d, &xs)
-    {
-        xs = self_intersections(&path);
-    }
-    let crossings = untangle(&mut path, width, xs);
+    let (path, crossings) = match judged.take() {
+        Some((judged, midline)) if judged == track.path && track.stop == Stop::FreeEnd => midline,
+        _ => graph_midline(track_image(&track.path), width, track.stop == Stop::FreeEnd),
+    };
     let mut traced = build(
         image, &ch, depth, calib, path, &crossings, width, warnings, t0,
     )?;
@@ -369,6 +403,9 @@ const MIN_COVERED: f64 = 0.5;
 
 /// A self-intersection of a polyline: (segment i, segment j > i + 1, point).
 type Intersection = (usize, usize, P2);
+
+/// A midline in image pixels and its self-intersections.
+type Midline = (Vec<P2>, Vec<Intersection>);
 
 /// Self-intersections of a polyline, sorted by segments. Found once per trace where the
 /// midline is not changed in between (about a tenth of a rendered trace's time).

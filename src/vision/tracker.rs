@@ -26,7 +26,9 @@
 //! the least bending decides); the
 //! other arms, by the total bending of their pairing, and then ending the rope inside the
 //! blob (a free end lying across another strand) are kept as choices to go back to when the
-//! track later runs along traced rope again or leaves rope untraced.
+//! track later runs along traced rope again or leaves rope untraced, or when a whole track's
+//! passes touch without crossing, or (given a depth image) its crossings are not the ones the
+//! depth shows (see `Tracker::judge`).
 
 use super::border::BorderRun;
 use super::threshold::Channel;
@@ -95,7 +97,14 @@ pub struct Tracker<'a> {
     /// Path index ranges `[from, to)` of midlines drawn through blobs (Hermite curves), not
     /// measured.
     bridged: Vec<(usize, usize)>,
+    /// Where a finished track's crossings, as the graph will have them, and the depth image's
+    /// disagree (tracker pixels; given the path and the rope width): such a track is kept but
+    /// the other choices near there are tried first, like one whose passes touch.
+    judge: Option<Judge<'a>>,
 }
+
+/// See `Tracker::judge`.
+pub type Judge<'a> = &'a dyn Fn(&[P2], f64) -> Vec<P2>;
 
 /// Cell size (px) of the visit grid.
 const VISIT_CELL: f64 = 3.0;
@@ -163,7 +172,15 @@ impl<'a> Tracker<'a> {
             retrace_run: 0.0,
             retrace_from: 0,
             bridged: Vec::new(),
+            judge: None,
         }
+    }
+
+    /// Gives the tracker a judge of finished tracks by the crossings a depth image shows
+    /// (see `Tracker::judge` and [`super::lifts`]).
+    pub fn with_judge(mut self, judge: Option<Judge<'a>>) -> Self {
+        self.judge = judge;
+        self
     }
 
     fn visit_cell(&self, p: P2) -> Option<(i64, i64)> {
@@ -664,13 +681,20 @@ impl<'a> Tracker<'a> {
             // then touch there without crossing, which a rope lying on the table does not do
             // away from its crossings. Such a track is kept, and the other choices near the
             // touch tried first; the first whole track without a touch is the answer.
-            // (Two V turns take two passes of a blob: a track with fewer has none.)
+            // (Two V turns take two passes of a blob: a track with fewer has none.) With a
+            // depth image, a crossing the track makes where no strand lies on another, or a
+            // strand lying on another where it makes none, counts as a touch too: the depth
+            // shows every crossing, where the silhouette can pass one for a touch and the
+            // touch test sees only the passes that come close without crossing.
             let touches = if rank == 2 && tolerable {
-                let t = if track.blobs.len() < 2 {
+                let mut t = if track.blobs.len() < 2 {
                     Vec::new()
                 } else {
                     self.touches(&track.path)
                 };
+                if let Some(judge) = self.judge {
+                    t.extend(judge(&track.path, track.width));
+                }
                 if t.is_empty() {
                     return Some((rank, gap, track, true));
                 }
