@@ -491,4 +491,8 @@ fn vision_rendered_track_whose_crossings_the_depth_does_not_show_is_not_the_answ
     bench_exact(6, &[41], "crossings the depth does not show");
     bench_exact(8, &[49], "crossings the depth does not show");
     bench_exact(11, &[7], "crossings the depth does not show");
+    // Seed 8 image 35 and seed 5 image 161: the whole track the depth agrees with was found
+    // after 25 and over 48 goes back, more than the tracker used to allow.
+    bench_exact(8, &[35], "crossings the depth does not show, found late");
+    bench_exact(5, &[161], "crossings the depth does not show, found late");
 }

@@ -110,7 +110,9 @@ pub type Judge<'a> = &'a dyn Fn(&[P2], f64) -> Vec<P2>;
 const VISIT_CELL: f64 = 3.0;
 
 /// How many times a track may go back to an earlier blob and take its next continuation.
-const MAX_BACKTRACKS: usize = 24;
+/// (Most tracks never do; with a depth image to say which whole tracks are wrong, seed 8
+/// image 35 took 25 goes and seed 5 image 161 over 48: 24 left them wrong.)
+const MAX_BACKTRACKS: usize = 64;
 
 /// A choice made at a blob: where the path stood, and the continuations not taken.
 struct Decision {
