@@ -496,3 +496,13 @@ fn vision_rendered_track_whose_crossings_the_depth_does_not_show_is_not_the_answ
     bench_exact(8, &[35], "crossings the depth does not show, found late");
     bench_exact(5, &[161], "crossings the depth does not show, found late");
 }
+
+#[test]
+fn vision_rendered_track_still_doubted_is_searched_again_bending_least_first() {
+    // Seed 4 image 141 and seed 9 image 183 (a very shallow X on thin rope): every whole
+    // track the usual search found had a crossing the depth did not show, or none where it
+    // showed one. Searched again with the least-bending pairing first at every crossing, the
+    // track the depth agrees with is found.
+    bench_exact(4, &[141], "still doubted, searched again");
+    bench_exact(9, &[183], "still doubted, searched again");
+}

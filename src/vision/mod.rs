@@ -293,16 +293,25 @@ pub fn trace_with(
         if hinted > 0 && k >= hinted && best.is_some() {
             break;
         }
-        let mut tr =
-            Tracker::new(&ch).with_judge(lifts.is_some().then_some(&judge as tracker::Judge));
+        let judged = lifts.is_some().then_some(&judge as tracker::Judge);
+        let mut tr = Tracker::new(&ch).with_judge(judged);
         // A track shorter than the rope is wide traced nothing (a start set off the wrong way
         // that ended at once): no graph can be made of it, and another run may do better.
-        let Some(t) = tr
+        let Some(mut t) = tr
             .track(run)
             .filter(|t| length(&t.path) >= t.width.max(1.0))
         else {
             continue;
         };
+        // A whole track the depth still doubts (its crossings not the ones the depth shows,
+        // every choice near there tried): the search is run again with the least-bending
+        // pairing first at every crossing, and its track taken if nothing doubts it.
+        if judged.is_some() && t.whole && t.doubts > 0 {
+            let mut again = Tracker::new(&ch).with_judge(judged).bending_first();
+            if let Some(u) = again.track(run).filter(|u| u.whole && u.doubts == 0) {
+                t = u;
+            }
+        }
         let better = match &best {
             None => true,
             Some(b) => {

@@ -57,6 +57,11 @@ pub struct Track {
     pub width: f64,
     /// Blobs passed (crossings, or noise bridged), as (entry, exit) midpoints.
     pub blobs: Vec<(P2, P2)>,
+    /// Whether the track reaches the free end leaving no rope untraced.
+    pub whole: bool,
+    /// For a whole track: how many places it is still doubted at, where its passes touch
+    /// without crossing or its crossings are not the depth image's (0 for every other track).
+    pub doubts: usize,
 }
 
 #[inline]
@@ -101,6 +106,9 @@ pub struct Tracker<'a> {
     /// disagree (tracker pixels; given the path and the rope width): such a track is kept but
     /// the other choices near there are tried first, like one whose passes touch.
     judge: Option<Judge<'a>>,
+    /// Whether the least-bending pairing of a crossing's arms goes first everywhere, not the
+    /// opposite arm (a second search over a track still doubted: see `bending_first`).
+    bending_first: bool,
 }
 
 /// See `Tracker::judge`.
@@ -175,6 +183,7 @@ impl<'a> Tracker<'a> {
             retrace_from: 0,
             bridged: Vec::new(),
             judge: None,
+            bending_first: false,
         }
     }
 
@@ -182,6 +191,15 @@ impl<'a> Tracker<'a> {
     /// (see `Tracker::judge` and [`super::lifts`]).
     pub fn with_judge(mut self, judge: Option<Judge<'a>>) -> Self {
         self.judge = judge;
+        self
+    }
+
+    /// Makes the least-bending pairing of a crossing's arms go first at every blob, not the
+    /// arm opposite the incoming one. The opposite arm is right far more often (see
+    /// `pair_arms`), so this search is run only where the usual one left a whole track that
+    /// is still doubted, and its track is taken only if it is not.
+    pub fn bending_first(mut self) -> Self {
+        self.bending_first = true;
         self
     }
 
@@ -698,6 +716,10 @@ impl<'a> Tracker<'a> {
                     t.extend(judge(&track.path, track.width));
                 }
                 if t.is_empty() {
+                    let track = Track {
+                        whole: true,
+                        ..track
+                    };
                     return Some((rank, gap, track, true));
                 }
                 t
@@ -761,7 +783,14 @@ impl<'a> Tracker<'a> {
                         None => ended = true,
                     }
                 }
-                _ => return best.map(|b| (b.0, b.1, b.2, b.3 != usize::MAX)),
+                _ => {
+                    return best.map(|mut b| {
+                        let whole = b.3 != usize::MAX;
+                        b.2.whole = whole;
+                        b.2.doubts = if whole { b.3 } else { 0 };
+                        (b.0, b.1, b.2, whole)
+                    });
+                }
             }
         }
     }
@@ -1104,6 +1133,8 @@ impl<'a> Tracker<'a> {
             stop,
             width,
             blobs,
+            whole: false,
+            doubts: 0,
         }
     }
 
@@ -1591,7 +1622,7 @@ impl<'a> Tracker<'a> {
                 let rest: Vec<usize> = (0..4).filter(|&k| k != inc && k != j).collect();
                 let cost = join(&arms[inc], &arms[j]) + join(&arms[rest[0]], &arms[rest[1]]);
                 (
-                    if j == opposite && !by_bending {
+                    if j == opposite && !by_bending && !self.bending_first {
                         -1.0
                     } else {
                         cost
