@@ -436,7 +436,7 @@ impl<'a> Tracker<'a> {
         };
         let a = self.track_from_border(p0, run, s0, reach0, &uncut);
         let found = match other {
-            Some(u) if !a.as_ref().is_some_and(|a| a.3) => {
+            Some(u) if !a.as_ref().is_some_and(|a| a.2.whole) => {
                 self.widths.clear();
                 self.forget_visits();
                 let b = self.track_from_border(p0, run, u, reach0, &uncut);
@@ -495,9 +495,9 @@ impl<'a> Tracker<'a> {
     /// Of two tracks with their ranks and untraced rope, the one that ranks higher, then
     /// leaves less rope untraced (the first on a tie).
     fn better(
-        a: Option<(i32, usize, Track, bool)>,
-        b: Option<(i32, usize, Track, bool)>,
-    ) -> Option<(i32, usize, Track, bool)> {
+        a: Option<(i32, usize, Track)>,
+        b: Option<(i32, usize, Track)>,
+    ) -> Option<(i32, usize, Track)> {
         match (a, b) {
             (Some(a), Some(b)) => Some(if (b.0, -(b.1 as i64)) > (a.0, -(a.1 as i64)) {
                 b
@@ -516,7 +516,7 @@ impl<'a> Tracker<'a> {
         s0: Section,
         reach0: f64,
         uncut: &dyn Fn(&Section) -> bool,
-    ) -> Option<(i32, usize, Track, bool)> {
+    ) -> Option<(i32, usize, Track)> {
         self.w = s0.width().max(1.0);
         // Step in by a width, where the border no longer truncates the sections.
         let p1 = s0.mid() + s0.d * self.w.max(2.0);
@@ -543,7 +543,7 @@ impl<'a> Tracker<'a> {
         // the track from it is not the answer; else the border's own section when the track
         // ended at once (a thin rope in noise, its direction a width in measured far off).
         let retry = match at_border {
-            Some(u) if !a.as_ref().is_some_and(|a| a.3) => Some(u),
+            Some(u) if !a.as_ref().is_some_and(|a| a.2.whole) => Some(u),
             None if a
                 .as_ref()
                 .is_none_or(|a| length_at_most(&a.2.path, 2.0 * self.w)) =>
@@ -562,14 +562,14 @@ impl<'a> Tracker<'a> {
     /// Tracks from the first section `s1` (a width in from the border, or on it) to the free
     /// end: the best track with its rank (free end 2, border 1, else 0), its untraced rope
     /// (pixels), and whether that is little enough to be the answer.
-    fn track_from(&mut self, s1: Section) -> Option<(i32, usize, Track, bool)> {
+    fn track_from(&mut self, s1: Section) -> Option<(i32, usize, Track)> {
         // The midline starts on the border, on the line back along the rope's direction.
         let start = onto_border(self.ch, s1.mid(), -s1.d, 3.0 * s1.width().max(1.0));
         self.track_from_at(s1, start)
     }
 
     /// [`Tracker::track_from`] with the midline's first point given.
-    fn track_from_at(&mut self, s1: Section, start: P2) -> Option<(i32, usize, Track, bool)> {
+    fn track_from_at(&mut self, s1: Section, start: P2) -> Option<(i32, usize, Track)> {
         self.w = s1.width().max(1.0);
         let mut path = vec![start];
         self.bridged.clear();
@@ -720,7 +720,7 @@ impl<'a> Tracker<'a> {
                         whole: true,
                         ..track
                     };
-                    return Some((rank, gap, track, true));
+                    return Some((rank, gap, track));
                 }
                 t
             } else {
@@ -784,11 +784,10 @@ impl<'a> Tracker<'a> {
                     }
                 }
                 _ => {
-                    return best.map(|mut b| {
-                        let whole = b.3 != usize::MAX;
-                        b.2.whole = whole;
-                        b.2.doubts = if whole { b.3 } else { 0 };
-                        (b.0, b.1, b.2, whole)
+                    return best.map(|(rank, gap, mut track, touches)| {
+                        track.whole = touches != usize::MAX;
+                        track.doubts = if track.whole { touches } else { 0 };
+                        (rank, gap, track)
                     });
                 }
             }
