@@ -59,9 +59,9 @@ pub struct Track {
     pub blobs: Vec<(P2, P2)>,
     /// Whether the track reaches the free end leaving no rope untraced.
     pub whole: bool,
-    /// For a whole track: how many places it is still doubted at, where its passes touch
-    /// without crossing or its crossings are not the depth image's (0 for every other track).
-    pub doubts: usize,
+    /// For a whole track: the places it is still doubted at, where its passes touch without
+    /// crossing or its crossings are not the depth image's (none for every other track).
+    pub doubts: Vec<P2>,
 }
 
 #[inline]
@@ -109,6 +109,9 @@ pub struct Tracker<'a> {
     /// Whether the least-bending pairing of a crossing's arms goes first everywhere, not the
     /// opposite arm (a second search over a track still doubted: see `bending_first`).
     bending_first: bool,
+    /// Places where the first way out of a blob goes last (a third search over a track still
+    /// doubted there: see `demoting`).
+    demote: Vec<P2>,
 }
 
 /// See `Tracker::judge`.
@@ -184,6 +187,7 @@ impl<'a> Tracker<'a> {
             bridged: Vec::new(),
             judge: None,
             bending_first: false,
+            demote: Vec::new(),
         }
     }
 
@@ -200,6 +204,13 @@ impl<'a> Tracker<'a> {
     /// is still doubted, and its track is taken only if it is not.
     pub fn bending_first(mut self) -> Self {
         self.bending_first = true;
+        self
+    }
+
+    /// Makes the first way out of every blob entered within three widths of one of `points`
+    /// go last (the places a track was doubted at, searched again).
+    pub fn demoting(mut self, points: Vec<P2>) -> Self {
+        self.demote = points;
         self
     }
 
@@ -627,6 +638,9 @@ impl<'a> Tracker<'a> {
                     let kappa = self.curvature(&path);
                     match self.exit(last, d0, kappa, &path, 0.8 * self.w + 1.0) {
                         Exit::Continue(mut cands) => {
+                            if self.demote.iter().any(|p| (p - last).norm() < 3.0 * self.w) {
+                                cands.rotate_left(1);
+                            }
                             let s = cands.remove(0);
                             decisions.push(Decision {
                                 path_len: path.len(),
@@ -739,6 +753,10 @@ impl<'a> Tracker<'a> {
             });
             if better {
                 let t = if whole { touches.len() } else { usize::MAX };
+                let mut track = track;
+                if whole {
+                    track.doubts = touches.clone();
+                }
                 best = Some((rank, gap, track, t));
             }
             let missed = if whole { touches } else { missed };
@@ -786,7 +804,6 @@ impl<'a> Tracker<'a> {
                 _ => {
                     return best.map(|(rank, gap, mut track, touches)| {
                         track.whole = touches != usize::MAX;
-                        track.doubts = if track.whole { touches } else { 0 };
                         (rank, gap, track)
                     });
                 }
@@ -1133,7 +1150,7 @@ impl<'a> Tracker<'a> {
             width,
             blobs,
             whole: false,
-            doubts: 0,
+            doubts: Vec::new(),
         }
     }
 
