@@ -499,37 +499,16 @@ fn vision_rendered_track_whose_crossings_the_depth_does_not_show_is_not_the_answ
 
 #[test]
 fn vision_rendered_track_still_doubted_is_searched_again() {
-    // Seed 4 image 141 and seed 9 image 183 (a very shallow X on thin rope): every whole
-    // track the usual search found had a crossing the depth did not show, or none where it
-    // showed one. Searched again with the least-bending pairing first at every crossing, the
-    // track the depth agrees with is found.
-    bench_exact(4, &[141], "still doubted, searched again");
-    bench_exact(9, &[183], "still doubted, searched again");
-    // Seed 1 image 385, seed 4 image 61, seed 5 image 44, seed 7 image 158, seed 11 image
-    // 62: found only when the first way out of each blob near the doubts goes last.
-    bench_exact(
-        1,
-        &[385],
-        "still doubted, first ways out near the doubts last",
-    );
-    bench_exact(
-        4,
-        &[61],
-        "still doubted, first ways out near the doubts last",
-    );
-    bench_exact(
-        5,
-        &[44],
-        "still doubted, first ways out near the doubts last",
-    );
-    bench_exact(
-        7,
-        &[158],
-        "still doubted, first ways out near the doubts last",
-    );
-    bench_exact(
-        11,
-        &[62],
-        "still doubted, first ways out near the doubts last",
-    );
+    // Every whole track the usual search found had a crossing the depth did not show, or none
+    // where it showed one. Searched again with the least-bending pairing first at every
+    // crossing: seed 4 image 141 and seed 9 image 183 (a very shallow X on thin rope).
+    bench_exact(4, &[141], "bending first");
+    bench_exact(9, &[183], "bending first");
+    // With the first way out of each blob near the doubts taken last.
+    for (seed, image) in [(1, 385), (4, 61), (5, 44), (7, 158), (11, 62)] {
+        bench_exact(seed, &[image], "first ways out near the doubts last");
+    }
+    // With both: seed 1 image 224 (two strands twisted three times round each other in a
+    // small loop).
+    bench_exact(1, &[224], "bending first and first ways out last");
 }

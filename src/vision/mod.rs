@@ -305,20 +305,22 @@ pub fn trace_with(
         };
         // A whole track the depth still doubts (its crossings not the ones the depth shows,
         // every choice near there tried) is searched for again: with the least-bending
-        // pairing first at every crossing, then with the first way out of each blob near the
+        // pairing first at every crossing, with the first way out of each blob near the
         // doubts taken last (going back to one blob drops the choices made after it, so the
-        // search can miss a track that needs two blobs off their first way out); the first
-        // track nothing doubts is taken.
+        // search can miss a track that needs two blobs off their first way out), and with
+        // both; the first track nothing doubts is taken.
         if judged.is_some() && t.whole && !t.doubts.is_empty() {
-            let mut again = Tracker::new(&ch).with_judge(judged).bending_first();
-            if let Some(u) = again.track(run).filter(|u| u.whole && u.doubts.is_empty()) {
-                t = u;
-            } else {
-                let mut again = Tracker::new(&ch)
-                    .with_judge(judged)
-                    .demoting(t.doubts.clone());
+            for (bending_first, demoting) in [(true, false), (false, true), (true, true)] {
+                let mut again = Tracker::new(&ch).with_judge(judged);
+                if bending_first {
+                    again = again.bending_first();
+                }
+                if demoting {
+                    again = again.demoting(t.doubts.clone());
+                }
                 if let Some(u) = again.track(run).filter(|u| u.whole && u.doubts.is_empty()) {
                     t = u;
+                    break;
                 }
             }
         }
