@@ -486,15 +486,18 @@ fn vision_rendered_track_whose_crossings_the_depth_does_not_show_is_not_the_answ
     // the first whole track had no touch, but a crossing where the depth shows none (two
     // strands touching, passed as a crossing) or none where it shows one (a crossing passed
     // as a V). Such a track is now kept only until the other choices near there are tried.
-    bench_exact(1, &[439], "crossings the depth does not show");
-    bench_exact(5, &[41], "crossings the depth does not show");
-    bench_exact(6, &[41], "crossings the depth does not show");
-    bench_exact(8, &[49], "crossings the depth does not show");
-    bench_exact(11, &[7], "crossings the depth does not show");
+    for (seed, image) in [(1, 439), (5, 41), (6, 41), (8, 49), (11, 7)] {
+        bench_exact(seed, &[image], "crossings the depth does not show");
+    }
     // Seed 8 image 35 and seed 5 image 161: the whole track the depth agrees with was found
     // after 25 and over 48 goes back, more than the tracker used to allow.
-    bench_exact(8, &[35], "crossings the depth does not show, found late");
-    bench_exact(5, &[161], "crossings the depth does not show, found late");
+    for (seed, image) in [(8, 35), (5, 161)] {
+        bench_exact(
+            seed,
+            &[image],
+            "crossings the depth does not show, found late",
+        );
+    }
 }
 
 #[test]

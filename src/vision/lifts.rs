@@ -77,14 +77,16 @@ pub fn lift_patches(
         (z - p.dot(&Vector3::new(1.0, x, y))).abs()
     };
     let mut plane = fit_plane(&background)?;
-    let mut residuals: Vec<f64> = background.iter().map(|s| residual(s, &plane)).collect();
-    let spread = *residuals
+    let residuals: Vec<f64> = background.iter().map(|s| residual(s, &plane)).collect();
+    let mut sorted = residuals.clone();
+    let spread = *sorted
         .select_nth_unstable_by(background.len() / 2, f64::total_cmp)
         .1;
     let kept: Vec<(f64, f64, f64)> = background
         .iter()
-        .filter(|s| residual(s, &plane) <= 3.0 * spread + 1e-9)
-        .copied()
+        .zip(&residuals)
+        .filter(|(_, r)| **r <= 3.0 * spread + 1e-9)
+        .map(|(s, _)| *s)
         .collect();
     if let Some(p) = fit_plane(&kept) {
         plane = p;
@@ -119,8 +121,7 @@ pub fn lift_patches(
     for y0 in (0..h).step_by(2) {
         for x0 in (0..w).step_by(2) {
             let k0 = y0 * w + x0;
-            let lifted = high(x0, y0);
-            if !lifted || seen[k0] || !rope(x0, y0) {
+            if !high(x0, y0) || seen[k0] || !rope(x0, y0) {
                 continue;
             }
             seen[k0] = true;
