@@ -515,3 +515,11 @@ fn vision_rendered_track_still_doubted_is_searched_again() {
     // small loop).
     bench_exact(1, &[224], "bending first and first ways out last");
 }
+
+#[test]
+fn vision_rendered_band_crossed_twice_is_woven_through_its_lifts() {
+    // Seed 12 image 59: two strands side by side, crossing at each end of where they touch.
+    // The tracker's two passes through the merged band cannot cross twice; the depth shows
+    // both crossings, and the passes are woven through them.
+    bench_exact(12, &[59], "band woven through its lifts");
+}

@@ -152,6 +152,23 @@ pub fn lift_patches(
 /// near (strands touching passed as a crossing). A patch explains one crossing, the nearest
 /// pairs matched first: two crossings traced on one patch leave one unexplained.
 pub fn unexplained(lifts: &[Lift], crossings: &[P2], near: f64) -> Vec<P2> {
+    let (lift_met, crossing_met) = pair_off(lifts, crossings, near);
+    let unmet_lifts = lifts
+        .iter()
+        .zip(&lift_met)
+        .filter(|(_, met)| !**met)
+        .map(|(l, _)| l.centre);
+    let unmet_crossings = crossings
+        .iter()
+        .zip(&crossing_met)
+        .filter(|(_, met)| !**met)
+        .map(|(c, _)| *c);
+    unmet_lifts.chain(unmet_crossings).collect()
+}
+
+/// Pairs lifts and crossings off one to one, nearest first, within `near` (px): whether
+/// each lift, and each crossing, was paired.
+pub fn pair_off(lifts: &[Lift], crossings: &[P2], near: f64) -> (Vec<bool>, Vec<bool>) {
     let mut pairs: Vec<(f64, usize, usize)> = lifts
         .iter()
         .enumerate()
@@ -172,17 +189,7 @@ pub fn unexplained(lifts: &[Lift], crossings: &[P2], near: f64) -> Vec<P2> {
             crossing_met[j] = true;
         }
     }
-    let unmet_lifts = lifts
-        .iter()
-        .zip(&lift_met)
-        .filter(|(_, met)| !**met)
-        .map(|(l, _)| l.centre);
-    let unmet_crossings = crossings
-        .iter()
-        .zip(&crossing_met)
-        .filter(|(_, met)| !**met)
-        .map(|(c, _)| *c);
-    unmet_lifts.chain(unmet_crossings).collect()
+    (lift_met, crossing_met)
 }
 
 /// The 8-neighbours of (x, y) inside a `w`×`h` image.

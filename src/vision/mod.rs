@@ -17,6 +17,7 @@ pub mod over_under;
 pub mod overlay;
 pub mod threshold;
 pub mod tracker;
+mod weave;
 
 pub use calibration::{Calibration, CalibrationError, PointPair};
 pub use over_under::DepthMap;
@@ -248,6 +249,13 @@ pub fn trace_with(
             })
             .collect()
     };
+    // The crossings the depth image shows, and a judge of finished tracks by them: where the
+    // graph a track makes has a crossing no patch explains, or a patch with no crossing.
+    let lifts = depth.and_then(|d| {
+        let w = coarse_width.unwrap_or(4.0);
+        let rope = |x: usize, y: usize| ch.inside(from_image(P2::new(x as f64, y as f64)));
+        lifts::lift_patches(d, rope, 0.5 * w * w)
+    });
     // The midline as the graph will have it (image pixels), and its crossings: the free end
     // pulled off strands it only abuts (by depth), weaving through shared patches untangled.
     let graph_midline = |mut path: Vec<P2>, width: f64, free_end: bool| {
@@ -258,30 +266,40 @@ pub fn trace_with(
             xs = self_intersections(&path);
         }
         let crossings = untangle(&mut path, width, xs);
-        (path, crossings)
+        let mut woven = Vec::new();
+        let crossings = match &lifts {
+            Some(l) => weave::weave(&mut path, width, crossings, l, &mut woven),
+            None => crossings,
+        };
+        (path, crossings, woven)
     };
-    // The crossings the depth image shows, and a judge of finished tracks by them: where the
-    // graph a track makes has a crossing no patch explains, or a patch with no crossing.
-    let lifts = depth.and_then(|d| {
-        let w = coarse_width.unwrap_or(4.0);
-        let rope = |x: usize, y: usize| ch.inside(from_image(P2::new(x as f64, y as f64)));
-        lifts::lift_patches(d, rope, 0.5 * w * w)
-    });
     // The last track judged (tracker pixels) and its graph midline: most often the answer,
     // whose midline is then not made twice.
     let judged: std::cell::RefCell<Option<(Vec<P2>, Midline)>> = Default::default();
-    let judge = |path: &[P2], width: f64| -> Vec<P2> {
+    let judge = |path: &[P2], width: f64, touches: Vec<P2>| -> Vec<P2> {
         let Some(lifts) = &lifts else {
-            return Vec::new();
+            return touches;
         };
         let midline = graph_midline(track_image(path), width * scale, true);
         // (The lifts' pixel centres are at integers.)
         let crossings: Vec<P2> = midline.1.iter().map(|x| x.2 - V2::new(0.5, 0.5)).collect();
+        // Passes side by side through a band the midline was woven through are the band's
+        // strands, not passes touching: the depth shows them crossing there.
+        let in_band = |t: &P2| {
+            let t = track_image(&[*t])[0];
+            midline
+                .2
+                .iter()
+                .any(|w| (w - t).norm() < 4.5 * width * scale)
+        };
+        let mut doubts: Vec<P2> = touches.into_iter().filter(|t| !in_band(t)).collect();
+        doubts.extend(
+            lifts::unexplained(lifts, &crossings, 2.5 * width * scale)
+                .into_iter()
+                .map(from_image),
+        );
         *judged.borrow_mut() = Some((path.to_vec(), midline));
-        lifts::unexplained(lifts, &crossings, 2.5 * width * scale)
-            .into_iter()
-            .map(from_image)
-            .collect()
+        doubts
     };
     let mut best: Option<tracker::Track> = None;
     let rank = |t: &tracker::Track| match t.stop {
@@ -389,7 +407,7 @@ pub fn trace_with(
         ));
     }
     let width = track.width * scale;
-    let (path, crossings) = match judged.take() {
+    let (path, crossings, _) = match judged.take() {
         Some((judged, midline)) if judged == track.path && track.stop == Stop::FreeEnd => midline,
         _ => graph_midline(track_image(&track.path), width, track.stop == Stop::FreeEnd),
     };
@@ -425,8 +443,9 @@ const MIN_COVERED: f64 = 0.5;
 /// A self-intersection of a polyline: (segment i, segment j > i + 1, point).
 type Intersection = (usize, usize, P2);
 
-/// A midline in image pixels and its self-intersections.
-type Midline = (Vec<P2>, Vec<Intersection>);
+/// A midline in image pixels, its self-intersections, and the lifts (image pixels) it was
+/// woven through.
+type Midline = (Vec<P2>, Vec<Intersection>, Vec<P2>);
 
 /// Self-intersections of a polyline, sorted by segments. Found once per trace where the
 /// midline is not changed in between (about a tenth of a rendered trace's time).

@@ -103,8 +103,9 @@ pub struct Tracker<'a> {
     /// measured.
     bridged: Vec<(usize, usize)>,
     /// Where a finished track's crossings, as the graph will have them, and the depth image's
-    /// disagree (tracker pixels; given the path and the rope width): such a track is kept but
-    /// the other choices near there are tried first, like one whose passes touch.
+    /// disagree (tracker pixels; given the path, the rope width and where its passes touch,
+    /// and returning those touches the depth does not explain with them): such a track is
+    /// kept but the other choices near there are tried first, like one whose passes touch.
     judge: Option<Judge<'a>>,
     /// Whether the least-bending pairing of a crossing's arms goes first everywhere, not the
     /// opposite arm (a second search over a track still doubted: see `bending_first`).
@@ -115,7 +116,7 @@ pub struct Tracker<'a> {
 }
 
 /// See `Tracker::judge`.
-pub type Judge<'a> = &'a dyn Fn(&[P2], f64) -> Vec<P2>;
+pub type Judge<'a> = &'a dyn Fn(&[P2], f64, Vec<P2>) -> Vec<P2>;
 
 /// Cell size (px) of the visit grid.
 const VISIT_CELL: f64 = 3.0;
@@ -727,7 +728,7 @@ impl<'a> Tracker<'a> {
                     self.touches(&track.path)
                 };
                 if let Some(judge) = self.judge {
-                    t.extend(judge(&track.path, track.width));
+                    t = judge(&track.path, track.width, t);
                 }
                 if t.is_empty() {
                     let track = Track {

@@ -1,0 +1,288 @@
+//! Weaving a midline through the crossings of a band that the depth image shows.
+//!
+//! Where two strands lie side by side for a while (a band) and cross inside it, their
+//! silhouettes merge into one blob, and the tracker draws both passes through it as smooth
+//! curves from the ways in to the ways out. Such curves cross each other at most once, so a
+//! band that the rope crosses twice (a twist, or a crossing at each end of a loop lying
+//! against a strand) gets no crossing, and one crossed three times gets one. The ways in and
+//! out are right (two crossings or none leave each strand on its own side); what is missing
+//! is the pair of crossings between. The depth image shows them as lifted patches the
+//! midline does not cross at ([`super::lifts`]). Where two such patches lie on the same two
+//! passes, and the passes run side by side from one patch to the other, the passes' stretches
+//! between the patches are swapped: each pass then changes sides at one patch and back at the
+//! other, which is what the two strands do.
+
+use super::lifts::{self, Lift};
+use super::{Intersection, self_intersections};
+use crate::geometry::{P2, V2};
+
+/// How near (widths) a crossing must be to a lift to explain it, as the tracker's judge has it.
+const EXPLAINS: f64 = 2.5;
+
+/// How near (widths) a pass comes to a lift to run through it.
+const THROUGH: f64 = 1.2;
+
+/// How far apart (widths) the passes of a band may lie (centre to centre) and still run
+/// side by side.
+const SIDE_BY_SIDE: f64 = 2.0;
+
+/// Swaps the stretches of two passes between pairs of lifts no crossing explains, where
+/// both passes run through both lifts side by side (see the module's note); a swap is kept
+/// only where it gives the midline a crossing at each of the two lifts and no other new one.
+/// `lifts` are in the depth's pixels (centres at integers), `path` in image pixels (a pixel's
+/// centre at +½); `xs` are the path's self-intersections, returned for the path as left.
+pub fn weave(
+    path: &mut Vec<P2>,
+    width: f64,
+    mut xs: Vec<Intersection>,
+    lifts: &[Lift],
+    woven: &mut Vec<P2>,
+) -> Vec<Intersection> {
+    let half = V2::new(0.5, 0.5);
+    let near = EXPLAINS * width;
+    // A lift is only woven through once: a swap that was refused is not tried again.
+    let mut tried: Vec<(usize, usize)> = Vec::new();
+    let woven_through = woven;
+    for _ in 0..4 {
+        let points: Vec<P2> = xs.iter().map(|x| x.2 - half).collect();
+        let (met, _) = lifts::pair_off(lifts, &points, near);
+        let unmet: Vec<usize> = (0..lifts.len()).filter(|&i| !met[i]).collect();
+        if unmet.len() < 2 {
+            return xs;
+        }
+        let cum = arcs(path);
+        let mut woven = None;
+        'pairs: for (k, &a) in unmet.iter().enumerate() {
+            for &b in &unmet[k + 1..] {
+                if tried.contains(&(a, b)) {
+                    continue;
+                }
+                tried.push((a, b));
+                let (pa, pb) = (lifts[a].centre + half, lifts[b].centre + half);
+                let gap = (pb - pa).norm();
+                if gap < 2.0 * width || gap > 16.0 * width {
+                    continue;
+                }
+                let Some(swapped) = swap(path, &cum, width, pa, pb) else {
+                    continue;
+                };
+                let ys = self_intersections(&swapped);
+                let points: Vec<P2> = ys.iter().map(|x| x.2 - half).collect();
+                let (met_after, _) = lifts::pair_off(lifts, &points, near);
+                if ys.len() == xs.len() + 2 && met_after[a] && met_after[b] {
+                    woven_through.extend([pa, pb]);
+                    woven = Some((swapped, ys));
+                    break 'pairs;
+                }
+            }
+        }
+        match woven {
+            Some((p, ys)) => {
+                *path = p;
+                xs = ys;
+            }
+            None => return xs,
+        }
+    }
+    xs
+}
+
+/// Arc length at each point of `path`.
+fn arcs(path: &[P2]) -> Vec<f64> {
+    let mut cum = Vec::with_capacity(path.len());
+    let mut acc = 0.0;
+    for (k, p) in path.iter().enumerate() {
+        if k > 0 {
+            acc += (p - path[k - 1]).norm();
+        }
+        cum.push(acc);
+    }
+    cum
+}
+
+/// The passes of `path` through the disc of `radius` about `c`: the index of each pass's
+/// point nearest `c` (passes more than two radii of arc apart are separate).
+fn passes(path: &[P2], cum: &[f64], c: P2, radius: f64) -> Vec<usize> {
+    let mut out: Vec<usize> = Vec::new();
+    let mut last_arc = f64::NEG_INFINITY;
+    for (k, p) in path.iter().enumerate() {
+        let d = (p - c).norm();
+        if d > radius {
+            continue;
+        }
+        if cum[k] - last_arc > 2.0 * radius || out.is_empty() {
+            out.push(k);
+        } else if let Some(best) = out.last_mut()
+            && d < (path[*best] - c).norm()
+        {
+            *best = k;
+        }
+        last_arc = cum[k];
+    }
+    out
+}
+
+/// `path` with the stretches of its two passes between `pa` and `pb` swapped, where exactly
+/// two passes run through each, each joins one at `pa` to one at `pb` directly (arc little
+/// more than the distance), the two stretches are disjoint and lie side by side.
+fn swap(path: &[P2], cum: &[f64], width: f64, pa: P2, pb: P2) -> Option<Vec<P2>> {
+    let at_a = passes(path, cum, pa, THROUGH * width);
+    let at_b = passes(path, cum, pb, THROUGH * width);
+    if at_a.len() != 2 || at_b.len() != 2 {
+        return None;
+    }
+    let gap = (pb - pa).norm();
+    let direct = |i: usize, j: usize| (cum[i] - cum[j]).abs() <= 1.5 * gap + 2.0 * width;
+    // Each pass at `pa` with the pass at `pb` its stretch reaches.
+    let (s, t) = if direct(at_a[0], at_b[0]) && direct(at_a[1], at_b[1]) {
+        ((at_a[0], at_b[0]), (at_a[1], at_b[1]))
+    } else if direct(at_a[0], at_b[1]) && direct(at_a[1], at_b[0]) {
+        ((at_a[0], at_b[1]), (at_a[1], at_b[0]))
+    } else {
+        return None;
+    };
+    let span = |(i, j): (usize, usize)| (i.min(j), i.max(j));
+    let (mut first, mut second) = (span(s), span(t));
+    let (mut first_from_a, mut second_from_a) = (s.0 < s.1, t.0 < t.1);
+    if first.0 > second.0 {
+        std::mem::swap(&mut first, &mut second);
+        std::mem::swap(&mut first_from_a, &mut second_from_a);
+    }
+    if first.1 >= second.0 || first.1 <= first.0 + 1 || second.1 <= second.0 + 1 {
+        return None;
+    }
+    let one = &path[first.0..=first.1];
+    let two = &path[second.0..=second.1];
+    let beside = |a: &[P2], b: &[P2]| {
+        a.iter().all(|p| {
+            b.iter()
+                .map(|q| (q - p).norm())
+                .fold(f64::INFINITY, f64::min)
+                <= SIDE_BY_SIDE * width
+        })
+    };
+    if !beside(one, two) || !beside(two, one) {
+        return None;
+    }
+    // Each stretch takes the other's points, run the way it runs itself.
+    let oriented = |src: &[P2], same: bool| -> Vec<P2> {
+        if same {
+            src.to_vec()
+        } else {
+            src.iter().rev().copied().collect()
+        }
+    };
+    let same = first_from_a == second_from_a;
+    let mut out = Vec::with_capacity(path.len());
+    out.extend_from_slice(&path[..first.0]);
+    out.extend(oriented(two, same));
+    out.extend_from_slice(&path[first.1 + 1..second.0]);
+    out.extend(oriented(one, same));
+    out.extend_from_slice(&path[second.1 + 1..]);
+    Some(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A patch of lifted pixels, a disc of radius 2 about `c` (depth pixels).
+    fn lift_at(c: P2) -> Lift {
+        let pixels = (-2..=2)
+            .flat_map(|dy| (-2..=2).map(move |dx| V2::new(dx as f64, dy as f64)))
+            .filter(|o| o.norm() <= 2.0)
+            .map(|o| c + o)
+            .collect();
+        Lift { centre: c, pixels }
+    }
+
+    /// A path along y = 0.5 from x = 0 to 100, turning round a loop out to x = 160, and back
+    /// along y = 6.5 (a band 6 px across between x = 20 and 100, the passes a width apart).
+    fn band() -> Vec<P2> {
+        let mut path: Vec<P2> = (0..=100).map(|x| P2::new(x as f64, 0.5)).collect();
+        // Round a loop out to x = 130 and back to (100, 6.5), crossing nothing.
+        for k in 1..60 {
+            let a = std::f64::consts::PI * (k as f64 / 60.0);
+            path.push(P2::new(
+                100.0 + 30.0 * a.sin(),
+                3.5 - 3.0 * a.cos() - 27.0 * a.sin(),
+            ));
+        }
+        path.extend((0..=100).rev().map(|x| P2::new(x as f64, 6.5)));
+        path
+    }
+
+    #[test]
+    fn two_lifts_in_a_band_give_two_crossings_where_the_lifts_are() {
+        let mut path = band();
+        let xs = self_intersections(&path);
+        assert!(
+            xs.is_empty(),
+            "the band's passes must not cross before: {xs:?}"
+        );
+        let lifts = [lift_at(P2::new(30.0, 3.0)), lift_at(P2::new(70.0, 3.0))];
+        let mut woven = Vec::new();
+        let xs = weave(&mut path, 6.0, xs, &lifts, &mut woven);
+        assert_eq!(xs.len(), 2, "{xs:?}");
+        for (x, l) in xs.iter().zip(&lifts) {
+            assert!(
+                (x.2 - (l.centre + V2::new(0.5, 0.5))).norm() < 3.0,
+                "crossing at {:?}, lift at {:?}",
+                x.2,
+                l.centre
+            );
+        }
+        assert_eq!(woven.len(), 2);
+        // The ends stay where they were, and each pass keeps to the band.
+        assert_eq!(path[0], P2::new(0.0, 0.5));
+        assert_eq!(*path.last().unwrap(), P2::new(0.0, 6.5));
+        assert!(path.iter().all(|p| p.x >= 0.0 && p.y <= 7.0));
+    }
+
+    #[test]
+    fn no_weave_where_one_pass_alone_runs_through_a_lift() {
+        let mut path = band();
+        let before = path.clone();
+        let xs = self_intersections(&path);
+        // The second lift is on the loop, which one pass alone runs through.
+        let lifts = [lift_at(P2::new(30.0, 3.0)), lift_at(P2::new(129.5, -23.5))];
+        let mut woven = Vec::new();
+        let xs = weave(&mut path, 6.0, xs, &lifts, &mut woven);
+        assert!(xs.is_empty());
+        assert!(woven.is_empty());
+        assert_eq!(path, before);
+    }
+
+    #[test]
+    fn no_weave_where_the_passes_part_between_the_lifts() {
+        // Two passes a width apart at x = 30 and at x = 70 that bow 20 px apart between.
+        let bow = |x: f64| {
+            if (35.0..=65.0).contains(&x) {
+                20.0
+            } else {
+                0.0
+            }
+        };
+        let mut path: Vec<P2> = (0..=100)
+            .map(|x| P2::new(x as f64, 0.5 - bow(x as f64)))
+            .collect();
+        for k in 1..60 {
+            let a = std::f64::consts::PI * (k as f64 / 60.0);
+            path.push(P2::new(
+                100.0 + 30.0 * a.sin(),
+                3.5 - 3.0 * a.cos() - 27.0 * a.sin(),
+            ));
+        }
+        path.extend(
+            (0..=100)
+                .rev()
+                .map(|x| P2::new(x as f64, 6.5 + bow(x as f64))),
+        );
+        let xs = self_intersections(&path);
+        let lifts = [lift_at(P2::new(30.0, 3.0)), lift_at(P2::new(70.0, 3.0))];
+        let mut woven = Vec::new();
+        let xs = weave(&mut path, 6.0, xs, &lifts, &mut woven);
+        assert!(xs.is_empty());
+        assert!(woven.is_empty());
+    }
+}
