@@ -523,3 +523,28 @@ fn vision_rendered_band_crossed_twice_is_woven_through_its_lifts() {
     // both crossings, and the passes are woven through them.
     bench_exact(12, &[59], "band woven through its lifts");
 }
+
+#[test]
+fn vision_rendered_way_out_along_traced_rope_is_looked_past() {
+    // Seed 6 image 42: a small loop hung off both ends of a band; the way out of the band's
+    // second pass was the waist of the crossing at its end, on the first pass's rope, and the
+    // loop was never traced. Seeds 7 (16, 59), 8 (69), 9 (43, 49, 185), 3 (122), 5 (114), 6
+    // (71): the same, or a way out along traced rope taken before a fresh one at one radius.
+    for (seed, image) in [
+        (6, 42),
+        (7, 16),
+        (7, 59),
+        (8, 69),
+        (9, 43),
+        (9, 49),
+        (9, 185),
+        (3, 122),
+        (5, 114),
+        (6, 71),
+    ] {
+        bench_exact(seed, &[image], "way out along traced rope looked past");
+    }
+    // Seed 10 image 24: the second pass of a band whose strands overlap runs along the first
+    // (its way out there is the right one, taken when nothing farther is found).
+    bench_exact(10, &[24], "way out along traced rope, nothing farther");
+}

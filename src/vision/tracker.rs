@@ -637,7 +637,7 @@ impl<'a> Tracker<'a> {
                         .direction_between(&path, 0.4 * self.w, 2.0 * self.w)
                         .unwrap_or(sec.d);
                     let kappa = self.curvature(&path);
-                    match self.exit(last, d0, kappa, &path, 0.8 * self.w + 1.0) {
+                    match self.exit(last, d0, kappa, &path, 0.8 * self.w + 1.0, false) {
                         Exit::Continue(mut cands) => {
                             if self.demote.iter().any(|p| (p - last).norm() < 3.0 * self.w) {
                                 cands.rotate_left(1);
@@ -882,7 +882,8 @@ impl<'a> Tracker<'a> {
     /// lie along one already taken (within half a width of its first stretch) are left out.
     fn rescan(&self, d: &Decision, path: &[P2]) -> Vec<Section> {
         let w = self.w;
-        let Exit::Continue(cands) = self.exit(d.m0, d.d0, d.kappa, path, 2.5 * w + 1.0) else {
+        let Exit::Continue(cands) = self.exit(d.m0, d.d0, d.kappa, path, 2.5 * w + 1.0, true)
+        else {
             return Vec::new();
         };
         cands
@@ -1322,7 +1323,19 @@ impl<'a> Tracker<'a> {
     }
 
     /// Looks past a blob for the continuation, on arcs from radius `r0` out.
-    fn exit(&self, m0: P2, d0: V2, kappa: f64, path: &[P2], r0: f64) -> Exit {
+    ///
+    /// A way out that runs along rope traced before, the same way (`runs_along`), is no
+    /// new rope: most often it is the waist of a shallow crossing with that rope, at the end
+    /// of a band of two strands side by side, and the way on lies farther out. So where every
+    /// way out at the nearest clear radius runs along traced rope, the look goes on farther,
+    /// and a way out found there goes first (seed 6 image 42: a loop hung off both ends of
+    /// a band was skipped, as following the waist ran along the band's first pass and the
+    /// blob had no other way out). The ways along traced rope are kept as later choices, and
+    /// taken when nothing else is found (the second pass of a band whose strands overlap
+    /// does run along the first), and they go after the other ways out at one radius too.
+    /// With `shun_traced` (looking past a blob again, its first ways out having failed) they
+    /// are left out.
+    fn exit(&self, m0: P2, d0: V2, kappa: f64, path: &[P2], r0: f64, shun_traced: bool) -> Exit {
         let w = self.w;
         let th = self.ch.threshold;
         let window = 80f64.to_radians();
@@ -1331,6 +1344,10 @@ impl<'a> Tracker<'a> {
         // The best strand seen while the predicted one was still merged: used when the blob
         // never resolves (a fallback, so tracking goes on rather than stopping).
         let mut fallback: Option<(f64, Section)> = None;
+        // The ways out at the first radius where all of them ran along rope traced before
+        // (the same way): the waist of a crossing with that rope, most often, whose true way
+        // out lies farther on; they go after any way out found farther out.
+        let mut along: Vec<Section> = Vec::new();
         while r <= r_max {
             // The chord of a constant-curvature arc turns by half the arc's turn; never
             // predict more than 35°, whatever the curvature estimate.
@@ -1358,7 +1375,11 @@ impl<'a> Tracker<'a> {
             }
             runs.retain(|&(a, b)| (b - a + 1) as f64 * da * r >= 0.3 * w);
             if runs.is_empty() {
-                // Nothing ahead: the rope ended (possibly on top of another strand).
+                // Nothing ahead: the rope ended (possibly on top of another strand), unless
+                // a way out along traced rope was seen nearer.
+                if !along.is_empty() {
+                    return Exit::Continue(along);
+                }
                 return Exit::End;
             }
             // The run nearest the predicted direction: while it is still merged with another
@@ -1408,8 +1429,24 @@ impl<'a> Tracker<'a> {
                 if resolved {
                     self.pair_arms(m0, path, &mut cands);
                 }
+                let runs_along =
+                    |c: &(f64, Section)| self.runs_along(path, c.1.mid(), c.1.d, 0.5 * w);
+                if shun_traced {
+                    cands.retain(|c| !runs_along(c));
+                }
                 if resolved && !cands.is_empty() {
-                    return Exit::Continue(cands.into_iter().map(|c| c.1).collect());
+                    if cands.iter().all(runs_along) {
+                        if along.is_empty() {
+                            along = cands.into_iter().map(|c| c.1).collect();
+                        }
+                        r += 0.5 * w.max(2.0);
+                        continue;
+                    }
+                    let (free, on): (Vec<_>, Vec<_>) =
+                        cands.into_iter().partition(|c| !runs_along(c));
+                    let mut out: Vec<Section> = free.into_iter().chain(on).map(|c| c.1).collect();
+                    out.extend(along);
+                    return Exit::Continue(out);
                 }
                 if let Some(&(e, s)) = cands.first()
                     && fallback.as_ref().is_none_or(|f| e < f.0)
@@ -1418,6 +1455,9 @@ impl<'a> Tracker<'a> {
                 }
             }
             r += 0.5 * w.max(2.0);
+        }
+        if !along.is_empty() {
+            return Exit::Continue(along);
         }
         match fallback {
             Some((_, s)) => Exit::Continue(vec![s]),
@@ -1660,6 +1700,22 @@ impl<'a> Tracker<'a> {
             }
         }
         *cands = paired;
+    }
+
+    /// Whether a section at `p` heading along `d` lies on rope traced before, heading the
+    /// same way: within `within` of a measured midline point (not one drawn through a blob)
+    /// of the path up to four widths of arc back.
+    fn runs_along(&self, path: &[P2], p: P2, d: V2, within: f64) -> bool {
+        let w2 = within * within;
+        let end = self.earlier_end(path);
+        let drawn = |k: usize| self.bridged.iter().any(|r| r.0 <= k && k < r.1);
+        (1..end).any(|k| {
+            let q = path[k];
+            (q - p).norm_squared() < w2 && !drawn(k) && !drawn(k - 1) && {
+                let t = path[k] - path[k - 1];
+                t.norm() > 1e-9 && t.dot(&d) / t.norm() > 0.8
+            }
+        })
     }
 
     /// Index of the last path point more than four widths of arc before the end: the points
