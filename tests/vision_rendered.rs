@@ -514,6 +514,8 @@ fn vision_rendered_track_still_doubted_is_searched_again() {
     // With both: seed 1 image 224 (two strands twisted three times round each other in a
     // small loop).
     bench_exact(1, &[224], "bending first and first ways out last");
+    // With the first ways out near one doubt alone taken last: seed 3 image 53.
+    bench_exact(3, &[53], "first ways out near one doubt last");
 }
 
 #[test]

@@ -328,13 +328,27 @@ pub fn trace_with(
         // search can miss a track that needs two blobs off their first way out), and with
         // both; the first track nothing doubts is taken.
         if judged.is_some() && t.whole && !t.doubts.is_empty() {
-            for (bending_first, demoting) in [(true, false), (false, true), (true, true)] {
+            // Then, where there are several doubts, with the first ways out near one of them
+            // (the first four) taken last, alone and with the least bending first: taking
+            // the first ways out last near every doubt can drop the right one near another.
+            let mut variants: Vec<(bool, Vec<P2>)> = vec![
+                (true, Vec::new()),
+                (false, t.doubts.clone()),
+                (true, t.doubts.clone()),
+            ];
+            if t.doubts.len() > 1 {
+                for d in t.doubts.iter().take(4) {
+                    variants.push((false, vec![*d]));
+                    variants.push((true, vec![*d]));
+                }
+            }
+            for (bending_first, demoting) in variants {
                 let mut again = Tracker::new(&ch).with_judge(judged);
                 if bending_first {
                     again = again.bending_first();
                 }
-                if demoting {
-                    again = again.demoting(t.doubts.clone());
+                if !demoting.is_empty() {
+                    again = again.demoting(demoting);
                 }
                 if let Some(u) = again.track(run).filter(|u| u.whole && u.doubts.is_empty()) {
                     t = u;
