@@ -550,3 +550,11 @@ fn vision_rendered_way_out_along_traced_rope_is_looked_past() {
     // (its way out there is the right one, taken when nothing farther is found).
     bench_exact(10, &[24], "way out along traced rope, nothing farther");
 }
+
+#[test]
+fn vision_rendered_end_just_short_of_a_lift_on_a_strand_crosses_it() {
+    // Seed 16 image 109: the free end stops on another strand, its tip at that strand's
+    // midline; the tracker ended it where the strands merged, short of crossing, and the
+    // depth showed it lying across. The end is carried on across the lift.
+    bench_exact(16, &[109], "end carried across the lift ahead of it");
+}

@@ -257,7 +257,9 @@ pub fn trace_with(
         lifts::lift_patches(d, rope, 0.5 * w * w)
     });
     // The midline as the graph will have it (image pixels), and its crossings: the free end
-    // pulled off strands it only abuts (by depth), weaving through shared patches untangled.
+    // pulled off strands it only abuts (by depth), weaving through shared patches untangled,
+    // passes through a band woven through the crossings the depth shows there, and the end
+    // carried across a strand where the depth shows it lying on or under it.
     let graph_midline = |mut path: Vec<P2>, width: f64, free_end: bool| {
         let mut xs = self_intersections(&path);
         if let (Some(d), true) = (depth, free_end)
@@ -270,6 +272,10 @@ pub fn trace_with(
         let crossings = match &lifts {
             Some(l) => weave::weave(&mut path, width, crossings, l, &mut woven),
             None => crossings,
+        };
+        let crossings = match (&lifts, free_end) {
+            (Some(l), true) => weave::end_through_lift(&mut path, width, crossings, l),
+            _ => crossings,
         };
         (path, crossings, woven)
     };

@@ -87,6 +87,76 @@ pub fn weave(
     xs
 }
 
+/// Carries the free end on through a lift no crossing explains just ahead of it, to cross
+/// the strand there. A rope ending on another strand, or tucked under it, merges with it in
+/// the silhouette, and the tracker ends the midline where the strands merge (or `end_off_strands`
+/// pulls it back to there); the depth shows whether the end lies on or under the strand, as a
+/// lift where the two cross. Where such a lift lies within two widths ahead of the end, on
+/// another pass of the midline (one running within a width of it, more than three widths of
+/// arc back), the end is drawn on straight until it crosses that pass, and a third of a width
+/// beyond (at most two and a half widths in all); kept only where that gives one new crossing,
+/// at the lift.
+pub fn end_through_lift(
+    path: &mut Vec<P2>,
+    width: f64,
+    xs: Vec<Intersection>,
+    lifts: &[Lift],
+) -> Vec<Intersection> {
+    let half = V2::new(0.5, 0.5);
+    let near = EXPLAINS * width;
+    let n = path.len();
+    if n < 4 {
+        return xs;
+    }
+    let cum = arcs(path);
+    let total = cum[n - 1];
+    let end = path[n - 1];
+    let back = cum.partition_point(|&c| c < total - width).min(n - 2);
+    let dir = end - path[back];
+    if dir.norm() < 1e-9 {
+        return xs;
+    }
+    let dir = dir / dir.norm();
+    let points: Vec<P2> = xs.iter().map(|x| x.2 - half).collect();
+    let (met, _) = lifts::pair_off(lifts, &points, near);
+    let earlier = cum.partition_point(|&c| c < total - 3.0 * width);
+    for (i, lift) in lifts.iter().enumerate() {
+        let c = lift.centre + half;
+        let v = c - end;
+        if met[i] || v.norm() > 2.0 * width || v.dot(&dir) < -0.5 * width {
+            continue;
+        }
+        let on_other = path[..earlier]
+            .iter()
+            .any(|q| (q - c).norm() < THROUGH * width);
+        if !on_other {
+            continue;
+        }
+        // Step the end on until it has crossed, then a third of a width more.
+        let step = 0.5;
+        let mut t = step;
+        while t <= 2.5 * width {
+            let mut longer = path.clone();
+            longer.push(end + dir * t);
+            let ys = self_intersections(&longer);
+            if ys.len() > xs.len() {
+                let mut longer = path.clone();
+                longer.push(end + dir * (t + width / 3.0));
+                let ys = self_intersections(&longer);
+                let points: Vec<P2> = ys.iter().map(|x| x.2 - half).collect();
+                let (met_after, _) = lifts::pair_off(lifts, &points, near);
+                if ys.len() == xs.len() + 1 && met_after[i] {
+                    *path = longer;
+                    return ys;
+                }
+                break;
+            }
+            t += step;
+        }
+    }
+    xs
+}
+
 /// Arc length at each point of `path`.
 fn arcs(path: &[P2]) -> Vec<f64> {
     let mut cum = Vec::with_capacity(path.len());
@@ -237,6 +307,55 @@ mod tests {
         assert_eq!(path[0], P2::new(0.0, 0.5));
         assert_eq!(*path.last().unwrap(), P2::new(0.0, 6.5));
         assert!(path.iter().all(|p| p.x >= 0.0 && p.y <= 7.0));
+    }
+
+    /// Along y = 0.5 to x = 100, up, back left at y = 40.5, and down x = 50.5 to end
+    /// `short` px above the first strand.
+    fn end_above_a_strand(short: f64) -> Vec<P2> {
+        let mut path: Vec<P2> = (0..=100).map(|x| P2::new(x as f64, 0.5)).collect();
+        path.extend((1..=40).map(|y| P2::new(100.0, 0.5 + y as f64)));
+        path.extend((50..100).rev().map(|x| P2::new(x as f64 + 0.5, 40.5)));
+        let end_y = 0.5 + short;
+        let steps = (40.5 - end_y).round() as usize;
+        path.extend(
+            (1..=steps).map(|k| P2::new(50.5, 40.5 - (40.5 - end_y) * k as f64 / steps as f64)),
+        );
+        path
+    }
+
+    #[test]
+    fn an_end_short_of_a_lift_on_a_strand_is_carried_across_it() {
+        let mut path = end_above_a_strand(3.0);
+        let xs = self_intersections(&path);
+        assert!(xs.is_empty());
+        let lifts = [lift_at(P2::new(50.0, 0.0))];
+        let xs = end_through_lift(&mut path, 6.0, xs, &lifts);
+        assert_eq!(xs.len(), 1, "{xs:?}");
+        assert!((xs[0].2 - P2::new(50.5, 0.5)).norm() < 1.0, "{:?}", xs[0].2);
+        // A third of a width past the strand's midline, straight on.
+        let tip = *path.last().unwrap();
+        assert!(
+            (tip.x - 50.5).abs() < 1e-9 && (tip.y - (0.5 - 2.0)).abs() < 0.6,
+            "{tip:?}"
+        );
+    }
+
+    #[test]
+    fn an_end_is_not_carried_to_a_lift_off_the_strands_or_one_explained() {
+        // A lift beside the end, on no other pass of the midline.
+        let mut path = end_above_a_strand(3.0);
+        let before = path.clone();
+        let xs = end_through_lift(&mut path, 6.0, Vec::new(), &[lift_at(P2::new(56.0, 8.0))]);
+        assert!(xs.is_empty());
+        assert_eq!(path, before);
+        // A lift a crossing already explains.
+        let mut path = end_above_a_strand(-2.75);
+        let xs = self_intersections(&path);
+        assert_eq!(xs.len(), 1);
+        let before = path.clone();
+        let xs = end_through_lift(&mut path, 6.0, xs, &[lift_at(P2::new(50.0, 0.0))]);
+        assert_eq!(xs.len(), 1);
+        assert_eq!(path, before);
     }
 
     #[test]
