@@ -132,26 +132,25 @@ pub fn end_through_lift(
         if !on_other {
             continue;
         }
-        // Step the end on until it has crossed, then a third of a width more.
-        let step = 0.5;
-        let mut t = step;
-        while t <= 2.5 * width {
-            let mut longer = path.clone();
-            longer.push(end + dir * t);
-            let ys = self_intersections(&longer);
-            if ys.len() > xs.len() {
-                let mut longer = path.clone();
-                longer.push(end + dir * (t + width / 3.0));
-                let ys = self_intersections(&longer);
-                let points: Vec<P2> = ys.iter().map(|x| x.2 - half).collect();
-                let (met_after, _) = lifts::pair_off(lifts, &points, near);
-                if ys.len() == xs.len() + 1 && met_after[i] {
-                    *path = longer;
-                    return ys;
-                }
-                break;
-            }
-            t += step;
+        // Where the end drawn on straight first crosses the midline (before its last
+        // piece), then a third of a width more.
+        let reach = 2.5 * width;
+        let far = end + dir * reach;
+        let first = path[..n - 2]
+            .windows(2)
+            .filter_map(|s| crate::geometry::segment_intersection(&end, &far, &s[0], &s[1]))
+            .map(|(t, _)| t * reach)
+            .filter(|&t| t > 1e-9)
+            .reduce(f64::min);
+        let Some(t) = first else { continue };
+        let mut longer = path.clone();
+        longer.push(end + dir * (t + width / 3.0));
+        let ys = self_intersections(&longer);
+        let points: Vec<P2> = ys.iter().map(|x| x.2 - half).collect();
+        let (met_after, _) = lifts::pair_off(lifts, &points, near);
+        if ys.len() == xs.len() + 1 && met_after[i] {
+            *path = longer;
+            return ys;
         }
     }
     xs
