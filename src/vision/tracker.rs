@@ -1705,17 +1705,38 @@ impl<'a> Tracker<'a> {
     /// Whether a section at `p` heading along `d` lies on rope traced before, heading the
     /// same way: within `within` of a measured midline point (not one drawn through a blob)
     /// of the path up to four widths of arc back.
+    ///
+    /// Where the path's arc lengths are registered (`retracing`), the scan hops over points
+    /// that cannot come within reach: those less arc away from a far point than it is out of
+    /// reach.
     fn runs_along(&self, path: &[P2], p: P2, d: V2, within: f64) -> bool {
         let w2 = within * within;
         let end = self.earlier_end(path);
         let drawn = |k: usize| self.bridged.iter().any(|r| r.0 <= k && k < r.1);
-        (1..end).any(|k| {
-            let q = path[k];
-            (q - p).norm_squared() < w2 && !drawn(k) && !drawn(k - 1) && {
-                let t = path[k] - path[k - 1];
-                t.norm() > 1e-9 && t.dot(&d) / t.norm() > 0.8
+        let cum = (self.cum.len() >= end).then(|| &self.cum[..end]);
+        let mut k = 1;
+        while k < end {
+            let d2 = (path[k] - p).norm_squared();
+            if d2 < w2 {
+                if !drawn(k) && !drawn(k - 1) {
+                    let t = path[k] - path[k - 1];
+                    if t.norm() > 1e-9 && t.dot(&d) / t.norm() > 0.8 {
+                        return true;
+                    }
+                }
+                k += 1;
+                continue;
             }
-        })
+            let out_of_reach = d2.sqrt() - within;
+            k = match cum {
+                Some(cum) if out_of_reach > 2.0 => {
+                    let target = cum[k] + out_of_reach;
+                    cum.partition_point(|&c| c < target).max(k + 1)
+                }
+                _ => k + 1,
+            };
+        }
+        false
     }
 
     /// Index of the last path point more than four widths of arc before the end: the points
