@@ -606,14 +606,7 @@ fn untangle(path: &mut Vec<P2>, width: f64, mut xs: Vec<Intersection>) -> Vec<In
         if xs.len() < 2 {
             return xs;
         }
-        let mut cum = Vec::with_capacity(path.len());
-        let mut acc = 0.0;
-        for (k, p) in path.iter().enumerate() {
-            if k > 0 {
-                acc += (p - path[k - 1]).norm();
-            }
-            cum.push(acc);
-        }
+        let cum = arc_lengths(path);
         let near = |a: &Intersection, b: &Intersection| {
             (a.2 - b.2).norm() < 1.5 * width
                 && (cum[a.0] - cum[b.0]).abs() < 3.0 * width
@@ -656,6 +649,19 @@ fn untangle(path: &mut Vec<P2>, width: f64, mut xs: Vec<Intersection>) -> Vec<In
     xs
 }
 
+/// Arc length (px) from the first point to each point of `path`.
+fn arc_lengths(path: &[P2]) -> Vec<f64> {
+    let mut cum = Vec::with_capacity(path.len());
+    let mut acc = 0.0;
+    for (k, p) in path.iter().enumerate() {
+        if k > 0 {
+            acc += (p - path[k - 1]).norm();
+        }
+        cum.push(acc);
+    }
+    cum
+}
+
 fn length(p: &[P2]) -> f64 {
     p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
@@ -668,15 +674,10 @@ struct PixelPath<'a> {
 
 impl<'a> PixelPath<'a> {
     fn new(pts: &'a [P2]) -> Self {
-        let mut cum = Vec::with_capacity(pts.len());
-        let mut acc = 0.0;
-        for (i, p) in pts.iter().enumerate() {
-            if i > 0 {
-                acc += (p - pts[i - 1]).norm();
-            }
-            cum.push(acc);
+        PixelPath {
+            pts,
+            cum: arc_lengths(pts),
         }
-        PixelPath { pts, cum }
     }
     fn at(&self, s: f64) -> P2 {
         let n = self.pts.len();

@@ -13,7 +13,7 @@
 //! other, which is what the two strands do.
 
 use super::lifts::{self, Lift};
-use super::{Intersection, self_intersections};
+use super::{Intersection, arc_lengths, self_intersections};
 use crate::geometry::{P2, V2};
 
 /// How near (widths) a crossing must be to a lift to explain it, as the tracker's judge has it.
@@ -30,7 +30,8 @@ const SIDE_BY_SIDE: f64 = 2.0;
 /// both passes run through both lifts side by side (see the module's note); a swap is kept
 /// only where it gives the midline a crossing at each of the two lifts and no other new one.
 /// `lifts` are in the depth's pixels (centres at integers), `path` in image pixels (a pixel's
-/// centre at +½); `xs` are the path's self-intersections, returned for the path as left.
+/// centre at +½); `xs` are the path's self-intersections, returned for the path as left;
+/// the lifts woven through (image pixels) are added to `woven`.
 pub fn weave(
     path: &mut Vec<P2>,
     width: f64,
@@ -40,9 +41,8 @@ pub fn weave(
 ) -> Vec<Intersection> {
     let half = V2::new(0.5, 0.5);
     let near = EXPLAINS * width;
-    // A lift is only woven through once: a swap that was refused is not tried again.
+    // Each pair of lifts is tried once: a swap refused is not tried again.
     let mut tried: Vec<(usize, usize)> = Vec::new();
-    let woven_through = woven;
     for _ in 0..4 {
         let points: Vec<P2> = xs.iter().map(|x| x.2 - half).collect();
         let (met, _) = lifts::pair_off(lifts, &points, near);
@@ -50,8 +50,8 @@ pub fn weave(
         if unmet.len() < 2 {
             return xs;
         }
-        let cum = arcs(path);
-        let mut woven = None;
+        let cum = arc_lengths(path);
+        let mut accepted = None;
         'pairs: for (k, &a) in unmet.iter().enumerate() {
             for &b in &unmet[k + 1..] {
                 if tried.contains(&(a, b)) {
@@ -70,13 +70,13 @@ pub fn weave(
                 let points: Vec<P2> = ys.iter().map(|x| x.2 - half).collect();
                 let (met_after, _) = lifts::pair_off(lifts, &points, near);
                 if ys.len() == xs.len() + 2 && met_after[a] && met_after[b] {
-                    woven_through.extend([pa, pb]);
-                    woven = Some((swapped, ys));
+                    woven.extend([pa, pb]);
+                    accepted = Some((swapped, ys));
                     break 'pairs;
                 }
             }
         }
-        match woven {
+        match accepted {
             Some((p, ys)) => {
                 *path = p;
                 xs = ys;
@@ -108,7 +108,7 @@ pub fn end_through_lift(
     if n < 4 {
         return xs;
     }
-    let cum = arcs(path);
+    let cum = arc_lengths(path);
     let total = cum[n - 1];
     let end = path[n - 1];
     let back = cum.partition_point(|&c| c < total - width).min(n - 2);
@@ -154,19 +154,6 @@ pub fn end_through_lift(
         }
     }
     xs
-}
-
-/// Arc length at each point of `path`.
-fn arcs(path: &[P2]) -> Vec<f64> {
-    let mut cum = Vec::with_capacity(path.len());
-    let mut acc = 0.0;
-    for (k, p) in path.iter().enumerate() {
-        if k > 0 {
-            acc += (p - path[k - 1]).norm();
-        }
-        cum.push(acc);
-    }
-    cum
 }
 
 /// The passes of `path` through the disc of `radius` about `c`: the index of each pass's
