@@ -94,8 +94,8 @@ pub fn weave(
 /// lift where the two cross. Where such a lift lies within two widths ahead of the end, on
 /// another pass of the midline (one running within a width of it, more than three widths of
 /// arc back), the end is drawn on straight until it crosses that pass, and a third of a width
-/// beyond (at most two and a half widths in all); kept only where that gives one new crossing,
-/// at the lift.
+/// beyond (the pass met within two and a half widths); kept only where that gives one new
+/// crossing, at the lift.
 pub fn end_through_lift(
     path: &mut Vec<P2>,
     width: f64,
