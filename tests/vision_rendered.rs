@@ -558,3 +558,14 @@ fn vision_rendered_end_just_short_of_a_lift_on_a_strand_crosses_it() {
     // depth showed it lying across. The end is carried on across the lift.
     bench_exact(16, &[109], "end carried across the lift ahead of it");
 }
+
+#[test]
+fn vision_rendered_way_out_back_along_the_standing_part_is_no_way_out() {
+    // Seeds 16 image 110 and 18 image 145: the free end passes under a strand just in from
+    // the border and ends there. Looking past that blob, the tracker found the standing part
+    // a few pixels from the border and took it back out of the image: the rope traced there
+    // runs the other way, but only along the track's first piece (border to a width in),
+    // longer than the rope is wide, whose far end is what the check measured to.
+    bench_exact(16, &[110], "end under a strand near the border");
+    bench_exact(18, &[145], "end under a strand near the border");
+}

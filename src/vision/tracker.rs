@@ -2015,13 +2015,16 @@ fn smooth(path: &[P2]) -> Vec<P2> {
 
 /// Whether continuing at `p` in direction `d` would run back along rope already traced.
 fn retraces(path: &[P2], p: P2, d: V2, within: f64) -> bool {
-    let w2 = within * within;
+    // (Measured to each piece, not to its end: the first piece, from the border to a width
+    // in, is longer than the rope is wide, and a way out back along the standing part, just
+    // in from the border, passed for fresh rope.)
     path.windows(2).any(|s| {
-        let q = s[1];
-        (q - p).norm_squared() < w2 && {
-            let t = s[1] - s[0];
-            t.norm() > 1e-9 && t.dot(&d) / t.norm() < -0.3
-        }
+        let t = s[1] - s[0];
+        let len = t.norm();
+        len > 1e-9
+            && (s[1] - p).norm() < within + len
+            && t.dot(&d) / len < -0.3
+            && crate::geometry::distance_to_polyline(p, s) < within
     })
 }
 
