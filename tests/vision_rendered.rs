@@ -569,3 +569,25 @@ fn vision_rendered_way_out_back_along_the_standing_part_is_no_way_out() {
     bench_exact(16, &[110], "end under a strand near the border");
     bench_exact(18, &[145], "end under a strand near the border");
 }
+
+#[test]
+fn vision_rendered_blob_with_a_way_out_left_is_gone_back_to_before_one_nearer() {
+    // Seed 16 image 195 (a small loop whose crossing is shallow), seed 14 image 22, seed 3
+    // image 96 and seed 5 image 33: the track left rope untraced past two blobs about equally
+    // near it. Going back to the nearer one, which had only looking past it again or ending
+    // the rope there left, dropped the farther one's untaken way out, the right one.
+    bench_exact(16, &[195], "way out left at a blob just past a nearer one");
+    bench_exact(14, &[22], "way out left at a blob just past a nearer one");
+    bench_exact(3, &[96], "way out left at a blob just past a nearer one");
+    bench_exact(5, &[33], "way out left at a blob just past a nearer one");
+}
+
+#[test]
+fn vision_rendered_other_start_is_tried_when_the_first_gives_a_track_still_doubted() {
+    // Seed 1 image 472 and seed 5 image 161: the first start at the border gives whole
+    // tracks the depth doubts, and only the other start (the border's uncut section, or
+    // one further in) gives the rope as it lies; a whole track still doubted is no reason
+    // not to try it.
+    bench_exact(1, &[472], "other start tried past a doubted whole track");
+    bench_exact(5, &[161], "other start tried past a doubted whole track");
+}

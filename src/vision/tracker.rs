@@ -64,6 +64,13 @@ pub struct Track {
     pub doubts: Vec<P2>,
 }
 
+impl Track {
+    /// Whole, with nothing doubting it: the answer, no other start need be tried.
+    pub fn settled(&self) -> bool {
+        self.whole && self.doubts.is_empty()
+    }
+}
+
 #[inline]
 fn perp(d: V2) -> V2 {
     V2::new(-d.y, d.x)
@@ -448,7 +455,7 @@ impl<'a> Tracker<'a> {
         };
         let a = self.track_from_border(p0, run, s0, reach0, &uncut);
         let found = match other {
-            Some(u) if !a.as_ref().is_some_and(|a| a.2.whole) => {
+            Some(u) if !a.as_ref().is_some_and(|a| a.2.settled()) => {
                 self.widths.clear();
                 self.forget_visits();
                 let b = self.track_from_border(p0, run, u, reach0, &uncut);
@@ -505,17 +512,14 @@ impl<'a> Tracker<'a> {
     }
 
     /// Of two tracks with their ranks and untraced rope, the one that ranks higher, then
-    /// leaves less rope untraced (the first on a tie).
+    /// is whole with nothing doubting it, then leaves less rope untraced (the first on a tie).
     fn better(
         a: Option<(i32, usize, Track)>,
         b: Option<(i32, usize, Track)>,
     ) -> Option<(i32, usize, Track)> {
+        let key = |t: &(i32, usize, Track)| (t.0, t.2.settled(), -(t.1 as i64));
         match (a, b) {
-            (Some(a), Some(b)) => Some(if (b.0, -(b.1 as i64)) > (a.0, -(a.1 as i64)) {
-                b
-            } else {
-                a
-            }),
+            (Some(a), Some(b)) => Some(if key(&b) > key(&a) { b } else { a }),
             (a, b) => a.or(b),
         }
     }
@@ -555,7 +559,7 @@ impl<'a> Tracker<'a> {
         // the track from it is not the answer; else the border's own section when the track
         // ended at once (a thin rope in noise, its direction a width in measured far off).
         let retry = match at_border {
-            Some(u) if !a.as_ref().is_some_and(|a| a.2.whole) => Some(u),
+            Some(u) if !a.as_ref().is_some_and(|a| a.2.settled()) => Some(u),
             None if a
                 .as_ref()
                 .is_none_or(|a| length_at_most(&a.2.path, 2.0 * self.w)) =>
@@ -783,6 +787,16 @@ impl<'a> Tracker<'a> {
                     }
                 }
             }
+            // The open blob nearest the untraced rope or the touch; of blobs about as near
+            // (within a width and a half), one with a way out still to take goes first:
+            // looking past a blob again, or ending the rope there, drops the choices made
+            // after it, and a later blob's untaken way out is then never tried.
+            let near_miss = decisions
+                .iter()
+                .filter(|d| d.open())
+                .map(|d| nearest(&missed, d.m0))
+                .reduce(f64::min)
+                .unwrap_or(f64::INFINITY);
             let target = decisions
                 .iter()
                 .enumerate()
@@ -790,7 +804,13 @@ impl<'a> Tracker<'a> {
                 .min_by(|a, b| {
                     let da = nearest(&missed, a.1.m0);
                     let db = nearest(&missed, b.1.m0);
-                    da.total_cmp(&db).then(b.0.cmp(&a.0))
+                    let way_left_near = |d: &Decision, dist: f64| {
+                        !d.rest.is_empty() && dist <= near_miss + 1.5 * self.w
+                    };
+                    way_left_near(b.1, db)
+                        .cmp(&way_left_near(a.1, da))
+                        .then(da.total_cmp(&db))
+                        .then(b.0.cmp(&a.0))
                 })
                 .map(|(i, _)| i);
             match target {
