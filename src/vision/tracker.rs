@@ -2038,12 +2038,14 @@ fn retraces(path: &[P2], p: P2, d: V2, within: f64) -> bool {
     // (Measured to each piece, not to its end: the first piece, from the border to a width
     // in, is longer than the rope is wide, and a way out back along the standing part, just
     // in from the border, passed for fresh rope.)
+    let w2 = within * within;
     path.windows(2).any(|s| {
         let t = s[1] - s[0];
-        let len = t.norm();
-        len > 1e-9
-            && (s[1] - p).norm() < within + len
-            && t.dot(&d) / len < -0.3
+        let len2 = t.norm_squared();
+        // (within + len)² ≤ 2 (within² + len²): most pieces are out of reach at that.
+        len2 > 1e-18
+            && (s[1] - p).norm_squared() < 2.0 * (w2 + len2)
+            && t.dot(&d) < -0.3 * len2.sqrt()
             && crate::geometry::distance_to_polyline(p, s) < within
     })
 }
