@@ -405,9 +405,18 @@ pub fn trace_with(
     // start set off the wrong way that ended at once): the graph is then of that part. The
     // rope it was traced on, midline length times width, against that blob's area, is 0.73
     // at the least on the rendered benchmark (seeds 1-12, 200 images each) and 0.99 on the
-    // real photos; a 5-point track on a whole rope was 0.01, one into a heap 0.16.
+    // real photos; a 5-point track on a whole rope was 0.01, one into a heap 0.16. A track
+    // to a free end that the search knows left rope untraced beside it (too much for the
+    // track to be whole: a heap, bridged across from edge to edge) is of part of the rope
+    // too, however long.
     let covered = length(&track.path) * track.width / rope_area.max(1.0);
-    if covered < MIN_COVERED {
+    let left_untraced = track.stop == Stop::FreeEnd && !track.whole && track.untraced > 0;
+    let covered = if left_untraced {
+        covered.min(1.0 - track.untraced as f64 / rope_area.max(1.0))
+    } else {
+        covered
+    };
+    if covered < MIN_COVERED || left_untraced {
         let end = track.path.last().map_or(start, |&p| to_image(p));
         warnings.push(format!(
             "only about {:.0} % of the rope this trace starts on was traced ({:.0} px of \

@@ -62,6 +62,9 @@ pub struct Track {
     /// For a whole track: the places it is still doubted at, where its passes touch without
     /// crossing or its crossings are not the depth image's (none for every other track).
     pub doubts: Vec<P2>,
+    /// Rope pixels the search found untraced beside the track (0 where it did not look: a
+    /// first attempt to the free end with no choice to go back to).
+    pub untraced: usize,
 }
 
 impl Track {
@@ -428,6 +431,10 @@ impl<'a> Tracker<'a> {
 
     /// Tracks from a border run to the free end.
     pub fn track(&mut self, run: &BorderRun) -> Option<Track> {
+        let with_untraced = |(_, gap, track): (i32, usize, Track)| Track {
+            untraced: gap,
+            ..track
+        };
         let reach0 = (self.ch.width.max(self.ch.height) as f64 / 8.0).max(8.0);
         // A step and a half in from the run's centre, or, where that is off the rope (a thin
         // rope leaving at a slant: its run's centre is past the rope's middle a row in), the
@@ -471,10 +478,10 @@ impl<'a> Tracker<'a> {
             .as_ref()
             .is_some_and(|f| !length_at_most(&f.2.path, 2.0 * self.w))
         {
-            return found.map(|f| f.2);
+            return found.map(with_untraced);
         }
         let Some(deep) = self.deeper_start(run, reach0, &uncut) else {
-            return found.map(|f| f.2);
+            return found.map(with_untraced);
         };
         // Its midline starts where the rope's line meets the border, or at the run's centre
         // where that is off the run.
@@ -487,7 +494,7 @@ impl<'a> Tracker<'a> {
         self.widths.clear();
         self.forget_visits();
         let c = self.track_from_at(deep, start);
-        Self::better(found, c).map(|t| t.2)
+        Self::better(found, c).map(with_untraced)
     }
 
     /// An uncut section two to four widths in from a border run: on the line that far in,
@@ -1173,6 +1180,7 @@ impl<'a> Tracker<'a> {
             blobs,
             whole: false,
             doubts: Vec::new(),
+            untraced: 0,
         }
     }
 
