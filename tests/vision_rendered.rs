@@ -566,8 +566,9 @@ fn vision_rendered_way_out_back_along_the_standing_part_is_no_way_out() {
     // a few pixels from the border and took it back out of the image: the rope traced there
     // runs the other way, but only along the track's first piece (border to a width in),
     // longer than the rope is wide, whose far end is what the check measured to.
-    bench_exact(16, &[110], "end under a strand near the border");
-    bench_exact(18, &[145], "end under a strand near the border");
+    for (seed, image) in [(16, 110), (18, 145)] {
+        bench_exact(seed, &[image], "end under a strand near the border");
+    }
 }
 
 #[test]
@@ -576,10 +577,13 @@ fn vision_rendered_blob_with_a_way_out_left_is_gone_back_to_before_one_nearer() 
     // image 96 and seed 5 image 33: the track left rope untraced past two blobs about equally
     // near it. Going back to the nearer one, which had only looking past it again or ending
     // the rope there left, dropped the farther one's untaken way out, the right one.
-    bench_exact(16, &[195], "way out left at a blob just past a nearer one");
-    bench_exact(14, &[22], "way out left at a blob just past a nearer one");
-    bench_exact(3, &[96], "way out left at a blob just past a nearer one");
-    bench_exact(5, &[33], "way out left at a blob just past a nearer one");
+    for (seed, image) in [(16, 195), (14, 22), (3, 96), (5, 33)] {
+        bench_exact(
+            seed,
+            &[image],
+            "way out left at a blob just past a nearer one",
+        );
+    }
 }
 
 #[test]
@@ -588,6 +592,11 @@ fn vision_rendered_other_start_is_tried_when_the_first_gives_a_track_still_doubt
     // tracks the depth doubts, and only the other start (the border's uncut section, or
     // one further in) gives the rope as it lies; a whole track still doubted is no reason
     // not to try it.
-    bench_exact(1, &[472], "other start tried past a doubted whole track");
-    bench_exact(5, &[161], "other start tried past a doubted whole track");
+    for (seed, image) in [(1, 472), (5, 161)] {
+        bench_exact(
+            seed,
+            &[image],
+            "other start tried past a doubted whole track",
+        );
+    }
 }

@@ -798,28 +798,25 @@ impl<'a> Tracker<'a> {
             // (within a width and a half), one with a way out still to take goes first:
             // looking past a blob again, or ending the rope there, drops the choices made
             // after it, and a later blob's untaken way out is then never tried.
-            let near_miss = decisions
-                .iter()
-                .filter(|d| d.open())
-                .map(|d| nearest(&missed, d.m0))
-                .reduce(f64::min)
-                .unwrap_or(f64::INFINITY);
-            let target = decisions
+            let open: Vec<(usize, f64)> = decisions
                 .iter()
                 .enumerate()
                 .filter(|(_, d)| d.open())
+                .map(|(i, d)| (i, nearest(&missed, d.m0)))
+                .collect();
+            let near_miss = open.iter().map(|o| o.1).fold(f64::INFINITY, f64::min);
+            let way_left_near = |&(i, dist): &(usize, f64)| {
+                !decisions[i].rest.is_empty() && dist <= near_miss + 1.5 * self.w
+            };
+            let target = open
+                .iter()
                 .min_by(|a, b| {
-                    let da = nearest(&missed, a.1.m0);
-                    let db = nearest(&missed, b.1.m0);
-                    let way_left_near = |d: &Decision, dist: f64| {
-                        !d.rest.is_empty() && dist <= near_miss + 1.5 * self.w
-                    };
-                    way_left_near(b.1, db)
-                        .cmp(&way_left_near(a.1, da))
-                        .then(da.total_cmp(&db))
+                    way_left_near(b)
+                        .cmp(&way_left_near(a))
+                        .then(a.1.total_cmp(&b.1))
                         .then(b.0.cmp(&a.0))
                 })
-                .map(|(i, _)| i);
+                .map(|o| o.0);
             match target {
                 Some(i) if backtracks < MAX_BACKTRACKS => {
                     backtracks += 1;
