@@ -133,28 +133,39 @@ pub fn end_through_lift(
             continue;
         }
         // Where the end drawn on straight first crosses the midline (before its last
-        // piece), then a third of a width more.
-        let reach = 2.5 * width;
-        let far = end + dir * reach;
-        let first = path[..n - 2]
-            .windows(2)
-            .filter_map(|s| crate::geometry::segment_intersection(&end, &far, &s[0], &s[1]))
-            .map(|(t, _)| t * reach)
-            .filter(|&t| t > 1e-9)
-            .reduce(f64::min);
-        let Some(t) = first else { continue };
-        let mut longer = path.clone();
-        longer.push(end + dir * (t + width / 3.0));
-        let ys = self_intersections(&longer);
-        let points: Vec<P2> = ys.iter().map(|x| x.2 - half).collect();
-        let (met_after, _) = lifts::pair_off(lifts, &points, near);
-        if ys.len() == xs.len() + 1 && met_after[i] {
-            *path = longer;
-            return ys;
+        // piece), then a third of a width more; or, where it runs past the strand beside
+        // it (a tip curling under it), drawn on towards the lift instead, if that turns it
+        // by 35° at the most.
+        let toward = v / v.norm();
+        for heading in [dir, toward] {
+            if heading.dot(&dir) < TOWARD_COS {
+                continue;
+            }
+            let reach = 2.5 * width;
+            let far = end + heading * reach;
+            let first = path[..n - 2]
+                .windows(2)
+                .filter_map(|s| crate::geometry::segment_intersection(&end, &far, &s[0], &s[1]))
+                .map(|(t, _)| t * reach)
+                .filter(|&t| t > 1e-9)
+                .reduce(f64::min);
+            let Some(t) = first else { continue };
+            let mut longer = path.clone();
+            longer.push(end + heading * (t + width / 3.0));
+            let ys = self_intersections(&longer);
+            let points: Vec<P2> = ys.iter().map(|x| x.2 - half).collect();
+            let (met_after, _) = lifts::pair_off(lifts, &points, near);
+            if ys.len() == xs.len() + 1 && met_after[i] {
+                *path = longer;
+                return ys;
+            }
         }
     }
     xs
 }
+
+/// The cosine of the most an end carried towards a lift may turn from its own direction (35°).
+const TOWARD_COS: f64 = 0.819;
 
 /// The passes of `path` through the disc of `radius` about `c`: the index of each pass's
 /// point nearest `c` (passes more than two radii of arc apart are separate).
@@ -324,6 +335,34 @@ mod tests {
             (tip.x - 50.5).abs() < 1e-9 && (tip.y - (0.5 - 2.0)).abs() < 0.6,
             "{tip:?}"
         );
+    }
+
+    #[test]
+    fn an_end_running_beside_a_strand_is_carried_towards_the_lift_across_it() {
+        // Along y = 0.5 to x = 100, up, back left at y = 40.5 to x = 40.5, down to y = 5.5
+        // and right along y = 5.5 to x = 60.5: the end runs beside the first strand, a width
+        // above it, and the lift (the tip curled under it) lies ahead to its right: drawn on
+        // straight, the end would never cross the strand.
+        let mut path: Vec<P2> = (0..=100).map(|x| P2::new(x as f64, 0.5)).collect();
+        path.extend((1..=40).map(|y| P2::new(100.0, 0.5 + y as f64)));
+        path.extend((40..100).rev().map(|x| P2::new(x as f64 + 0.5, 40.5)));
+        path.extend((6..40).rev().map(|y| P2::new(40.5, y as f64 + 0.5)));
+        path.extend((41..=60).map(|x| P2::new(x as f64 + 0.5, 5.5)));
+        let xs = self_intersections(&path);
+        assert!(xs.is_empty(), "{xs:?}");
+        let before = path.clone();
+        // Ahead 45° to the right: too sharp a turn for the end to have taken.
+        let sharp = end_through_lift(&mut path, 6.0, xs.clone(), &[lift_at(P2::new(65.0, 0.0))]);
+        assert!(sharp.is_empty(), "{sharp:?}");
+        assert_eq!(path, before);
+        // Ahead 30° to the right.
+        let lifts = [lift_at(P2::new(69.0, 0.0))];
+        let xs = end_through_lift(&mut path, 6.0, xs, &lifts);
+        assert_eq!(xs.len(), 1, "{xs:?}");
+        assert!((xs[0].2 - P2::new(69.5, 0.5)).norm() < 1.5, "{:?}", xs[0].2);
+        // A third of a width past the strand's midline, towards the lift.
+        let tip = *path.last().unwrap();
+        assert!(tip.y < 0.5 && tip.y > -2.0 && tip.x > 69.5, "{tip:?}");
     }
 
     #[test]
