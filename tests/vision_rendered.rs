@@ -600,3 +600,18 @@ fn vision_rendered_other_start_is_tried_when_the_first_gives_a_track_still_doubt
         );
     }
 }
+
+#[test]
+fn vision_rendered_free_end_just_past_a_strand_is_told_from_a_turn_off_it() {
+    // A free end lying just past a strand shows as a T, and a track can turn off the strand
+    // into the end's arm there and trace the rope the other way round: whole, with the same
+    // crossings, every over/under read the other way. Where the end lies over the strand,
+    // the turn's pass joins the strand's arm on the table to the end's arm lifted over it, a
+    // doubt; the true track's end, stopped beside the strand, is carried towards the lift
+    // and across the strand, and the touch there is that crossing, no doubt. Seeds 18 image
+    // 183 and 25 image 53 (end over), 24 image 104 and 19 image 26 (end under); each needs
+    // one or both of these.
+    for (seed, image) in [(18, 183), (25, 53), (24, 104), (19, 26)] {
+        bench_exact(seed, &[image], "free end just past a strand");
+    }
+}

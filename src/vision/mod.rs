@@ -298,12 +298,42 @@ pub fn trace_with(
                 .iter()
                 .any(|w| (w - t).norm() < 4.5 * width * scale)
         };
-        let mut doubts: Vec<P2> = touches.into_iter().filter(|t| !in_band(t)).collect();
+        // A free end carried on across a strand (`weave::end_through_lift`) crosses it
+        // where the track only came close: the touch there is that crossing.
+        let last_piece = midline.0.len().saturating_sub(2);
+        let carried = |t: &P2| {
+            let t = track_image(&[*t])[0];
+            midline
+                .1
+                .iter()
+                .any(|x| x.1 == last_piece && (x.2 - t).norm() < 4.5 * width * scale)
+        };
+        let mut doubts: Vec<P2> = touches
+            .into_iter()
+            .filter(|t| !in_band(t) && !carried(t))
+            .collect();
         doubts.extend(
             lifts::unexplained(lifts, &crossings, 2.5 * width * scale)
                 .into_iter()
                 .map(from_image),
         );
+        // (A track with many more crossings than lifts is doubted enough already: one
+        // running back and forth along itself makes thousands.)
+        if let Some(d) = depth
+            && midline.1.len() <= lifts.len() + 4
+        {
+            doubts.extend(
+                wrong_turns_at_end(
+                    &midline.0,
+                    &midline.1,
+                    width * scale,
+                    d,
+                    (iw as u32, ih as u32),
+                )
+                .into_iter()
+                .map(from_image),
+            );
+        }
         *judged.borrow_mut() = Some((path.to_vec(), midline));
         doubts
     };
@@ -675,6 +705,147 @@ fn length(p: &[P2]) -> f64 {
     p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
+/// Where along a midline (image pixels) the depth may be sampled for a crossing's strands.
+struct PassWindows {
+    /// The stretch of arc in view: where the midline meets the image border, its last width
+    /// and a half was extrapolated to the border, not measured, and may run along the rope's
+    /// edge, so the depth is not sampled there, nor past the ends (a free end's last point is
+    /// the rope's tip, kept).
+    lo: f64,
+    hi: f64,
+    /// Every passage of the midline through a crossing, in px of arc.
+    passages: Vec<f64>,
+    width: f64,
+    /// Whether the midline ends inside the image.
+    free_end: bool,
+}
+
+impl PassWindows {
+    fn new(pp: &PixelPath, crossings: &[Intersection], width: f64, size: (u32, u32)) -> Self {
+        let (wx, wy) = (size.0 as f64 - 1.0, size.1 as f64 - 1.0);
+        let on_border = |p: P2| p.x < 2.0 || p.y < 2.0 || p.x > wx - 2.0 || p.y > wy - 2.0;
+        let lead = |p: Option<&P2>| {
+            if p.is_some_and(|&p| on_border(p)) {
+                1.5 * width
+            } else {
+                0.0
+            }
+        };
+        let px_len = *pp.cum.last().unwrap_or(&0.0);
+        PassWindows {
+            lo: lead(pp.pts.first()),
+            hi: px_len - lead(pp.pts.last()),
+            passages: crossings
+                .iter()
+                .flat_map(|&(i, j, p)| [i, j].map(|k| pp.cum[k] + (p - pp.pts[k]).norm()))
+                .collect(),
+            width,
+            free_end: pp.pts.last().is_some_and(|&p| !on_border(p)),
+        }
+    }
+
+    /// Whether the depth may be sampled at `s` px of arc for the crossing whose passages are
+    /// `own`: in view, and nearer its own crossing than any other. Two strands twisted about
+    /// each other cross again a few widths on with the other on top, and at a shallow angle
+    /// the window would reach that crossing on the side towards it.
+    fn sampled(&self, s: f64, own: (f64, f64)) -> bool {
+        if !(self.lo..=self.hi).contains(&s) {
+            return false;
+        }
+        let to_own = (s - own.0).abs().min((s - own.1).abs());
+        self.passages.iter().all(|&c| {
+            let mine = (c - own.0).abs().min((c - own.1).abs()) < 0.5 * self.width;
+            mine || (s - c).abs() >= to_own
+        })
+    }
+}
+
+/// The crossings where a free end stops at a strand it seems to run on into, where the depth
+/// shows the track turning there off the strand onto rope lying over it (image pixels, pixel
+/// centres at half-integers): a wrong turn, most likely.
+///
+/// A free end lying just past a strand, on it or tucked under it, shows in the silhouette as
+/// a T: three arms, two of them the strand's. A track coming in along the strand can turn
+/// off into the end's arm there and trace the rope the other way round, to end where it came
+/// in, along the strand's other arm: both tracks are whole and make the same crossings. The
+/// wrong one's end runs on into an arm of the pass it stops at (the strand it came in along
+/// goes on there), and that pass joins the strand's arm to the end's, which lie at two
+/// levels. A true end meets the strand at the angle they cross at, and the pass it stops at
+/// is the strand's own, keeping its level. Where the end lies over the strand, the arm run
+/// on into lies on the table and the other is lifted: that is taken as a wrong turn. The
+/// other way about (the end tucked under the strand, which is lifted) is left alone: a true
+/// end lying over a strand at a shallow angle reads just so, its tip covering the arm it
+/// points along.
+fn wrong_turns_at_end(
+    path: &[P2],
+    crossings: &[Intersection],
+    width: f64,
+    depth: &DepthMap,
+    size: (u32, u32),
+) -> Vec<P2> {
+    let pp = PixelPath::new(path);
+    let windows = PassWindows::new(&pp, crossings, width, size);
+    if !windows.free_end {
+        return Vec::new();
+    }
+    let total = *pp.cum.last().unwrap_or(&0.0);
+    let unit = |v: V2| {
+        if v.norm() > 1e-9 {
+            v / v.norm()
+        } else {
+            V2::zeros()
+        }
+    };
+    let end_dir = unit(pp.at(total) - pp.at(total - width));
+    let half = V2::new(0.5, 0.5);
+    let (pp, windows) = (&pp, &windows);
+    crossings
+        .iter()
+        .filter(|&&(i, j, p)| {
+            let s = [i, j].map(|k| pp.cum[k] + (p - path[k]).norm());
+            if total - s[1] > END_AT_CROSSING * width {
+                return false;
+            }
+            // The arm of the crossed pass the end runs on into: ahead along it, or behind.
+            let arm = |sign: f64| unit(pp.at(s[0] + sign * 1.5 * width) - pp.at(s[0]));
+            let Some(runs_on) = [1.0, -1.0]
+                .into_iter()
+                .find(|&sign| arm(sign).dot(&end_dir) >= RUNS_ON_COS)
+            else {
+                return false;
+            };
+            let strand = |k: usize| {
+                let at = move |t: f64| pp.at(s[k] + t) - half;
+                let sampled = move |t: f64| windows.sampled(s[k] + t, (s[0], s[1]));
+                (at, sampled)
+            };
+            let ((a0, s0), (a1, s1)) = (strand(0), strand(1));
+            let crossed = over_under::Strand {
+                at: &a0,
+                sampled: &s0,
+            };
+            let end = over_under::Strand {
+                at: &a1,
+                sampled: &s1,
+            };
+            // The arm the end runs on into lies on the table and the other is lifted: the
+            // end came in along the under strand, and the pass turned off it onto the end
+            // lying over it. (The other way about is also what a true end lying over the
+            // strand at a shallow angle reads as: its tip covers the arm it points along.)
+            over_under::changes_level(depth, width, &crossed, &end)
+                .is_some_and(|higher| higher != runs_on)
+        })
+        .map(|&(_, _, p)| p - half)
+        .collect()
+}
+
+/// How near the free end (rope widths of arc) a crossing is the end's own.
+const END_AT_CROSSING: f64 = 2.0;
+
+/// The cosine of the widest angle between the free end's direction and an arm of the pass
+/// it stops at for the end to be running on into that arm (35°).
+const RUNS_ON_COS: f64 = 0.819;
+
 /// A pixel polyline with arc length, for sampling strands near a crossing.
 struct PixelPath<'a> {
     pts: &'a [P2],
@@ -737,36 +908,8 @@ fn build(
             V2::new(1.0, 0.0)
         }
     };
-    let (wx, wy) = (image.width() as f64 - 1.0, image.height() as f64 - 1.0);
-    let on_border = |p: P2| p.x < 2.0 || p.y < 2.0 || p.x > wx - 2.0 || p.y > wy - 2.0;
-    // Where the midline meets the image border, its last width and a half was extrapolated
-    // to the border, not measured, and may run along the rope's edge: the depth is not
-    // sampled there, nor past the end (a free end's last point is the rope's tip, kept).
-    let lead = |p: Option<&P2>| {
-        if p.is_some_and(|&p| on_border(p)) {
-            1.5 * width
-        } else {
-            0.0
-        }
-    };
-    let (lo, hi) = (lead(pixel_path.first()), px_len - lead(pixel_path.last()));
-    let free_end = pixel_path.last().is_some_and(|&p| !on_border(p));
-    let in_view = |s: f64| (lo..=hi).contains(&s);
-    // Every passage of the midline through a crossing, in px of arc. A strand's depth is
-    // sampled only where it is nearer its own crossing than any other: two strands twisted
-    // about each other cross again a few widths on with the other on top, and at a shallow
-    // angle the window would reach that crossing on the side towards it.
-    let passages: Vec<f64> = crossings
-        .iter()
-        .flat_map(|&(i, j, p)| [i, j].map(|k| pp.cum[k] + (p - pixel_path[k]).norm()))
-        .collect();
-    let own_side = |s: f64, own: (f64, f64)| {
-        let to_own = (s - own.0).abs().min((s - own.1).abs());
-        passages.iter().all(|&c| {
-            let mine = (c - own.0).abs().min((c - own.1).abs()) < 0.5 * width;
-            mine || (s - c).abs() >= to_own
-        })
-    };
+    let windows = PassWindows::new(&pp, crossings, width, (image.width(), image.height()));
+    let free_end = windows.free_end;
     let count = std::cell::Cell::new(0usize);
     let too_many = std::cell::Cell::new(None::<P2>);
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
@@ -790,8 +933,8 @@ fn build(
         let heading = dir_px(s2, 0.5 * width);
         let behind_end = |t: f64| !at_end || (f1(t) - f2(0.0)).dot(&heading) < 0.0;
         // The depth is not sampled on the midline's stretches into the border.
-        let sampled1 = |t: f64| in_view(s1 + t) && own_side(s1 + t, (s1, s2)) && behind_end(t);
-        let sampled2 = |t: f64| in_view(s2 + t) && own_side(s2 + t, (s1, s2));
+        let sampled1 = |t: f64| windows.sampled(s1 + t, (s1, s2)) && behind_end(t);
+        let sampled2 = |t: f64| windows.sampled(s2 + t, (s1, s2));
         let first = over_under::Strand {
             at: &f1,
             sampled: &sampled1,
