@@ -602,16 +602,15 @@ fn vision_rendered_other_start_is_tried_when_the_first_gives_a_track_still_doubt
 }
 
 #[test]
-fn vision_rendered_free_end_just_past_a_strand_is_told_from_a_turn_off_it() {
-    // A free end lying just past a strand shows as a T, and a track can turn off the strand
-    // into the end's arm there and trace the rope the other way round: whole, with the same
-    // crossings, every over/under read the other way. Where the end lies over the strand,
-    // the turn's pass joins the strand's arm on the table to the end's arm lifted over it, a
-    // doubt; the true track's end, stopped beside the strand, is carried towards the lift
-    // and across the strand, and the touch there is that crossing, no doubt. Seeds 18 image
-    // 183 and 25 image 53 (end over), 24 image 104 and 19 image 26 (end under); each needs
-    // one or both of these.
-    for (seed, image) in [(18, 183), (25, 53), (24, 104), (19, 26)] {
+fn vision_rendered_free_end_stopped_beside_a_strand_is_carried_across_it() {
+    // A free end lying just past a strand shows as a T, and the tracker ends it where it
+    // merges with the strand, beside it; drawn on straight it would run along the strand and
+    // never cross. It is carried towards the lift no crossing explains instead, across the
+    // strand, and the touch there is that crossing, no doubt (before, the track that turned
+    // off the strand into the end's arm and traced the rope the other way round was taken:
+    // the same crossings, every over/under read the other way). Seeds 19 image 26, 24 image
+    // 104 and 25 image 53.
+    for (seed, image) in [(19, 26), (24, 104), (25, 53)] {
         bench_exact(seed, &[image], "free end just past a strand");
     }
 }

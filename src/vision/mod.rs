@@ -317,23 +317,6 @@ pub fn trace_with(
                 .into_iter()
                 .map(from_image),
         );
-        // (A track with many more crossings than lifts is doubted enough already: one
-        // running back and forth along itself makes thousands.)
-        if let Some(d) = depth
-            && midline.1.len() <= lifts.len() + 4
-        {
-            doubts.extend(
-                wrong_turns_at_end(
-                    &midline.0,
-                    &midline.1,
-                    width * scale,
-                    d,
-                    (iw as u32, ih as u32),
-                )
-                .into_iter()
-                .map(from_image),
-            );
-        }
         *judged.borrow_mut() = Some((path.to_vec(), midline));
         doubts
     };
@@ -759,92 +742,6 @@ impl PassWindows {
         })
     }
 }
-
-/// The crossings where a free end stops at a strand it seems to run on into, where the depth
-/// shows the track turning there off the strand onto rope lying over it (image pixels, pixel
-/// centres at half-integers): a wrong turn, most likely.
-///
-/// A free end lying just past a strand, on it or tucked under it, shows in the silhouette as
-/// a T: three arms, two of them the strand's. A track coming in along the strand can turn
-/// off into the end's arm there and trace the rope the other way round, to end where it came
-/// in, along the strand's other arm: both tracks are whole and make the same crossings. The
-/// wrong one's end runs on into an arm of the pass it stops at (the strand it came in along
-/// goes on there), and that pass joins the strand's arm to the end's, which lie at two
-/// levels. A true end meets the strand at the angle they cross at, and the pass it stops at
-/// is the strand's own, keeping its level. Where the end lies over the strand, the arm run
-/// on into lies on the table and the other is lifted: that is taken as a wrong turn. The
-/// other way about (the end tucked under the strand, which is lifted) is left alone: a true
-/// end lying over a strand at a shallow angle reads just so, its tip covering the arm it
-/// points along.
-fn wrong_turns_at_end(
-    path: &[P2],
-    crossings: &[Intersection],
-    width: f64,
-    depth: &DepthMap,
-    size: (u32, u32),
-) -> Vec<P2> {
-    let pp = PixelPath::new(path);
-    let windows = PassWindows::new(&pp, crossings, width, size);
-    if !windows.free_end {
-        return Vec::new();
-    }
-    let total = *pp.cum.last().unwrap_or(&0.0);
-    let unit = |v: V2| {
-        if v.norm() > 1e-9 {
-            v / v.norm()
-        } else {
-            V2::zeros()
-        }
-    };
-    let end_dir = unit(pp.at(total) - pp.at(total - width));
-    let half = V2::new(0.5, 0.5);
-    let (pp, windows) = (&pp, &windows);
-    crossings
-        .iter()
-        .filter(|&&(i, j, p)| {
-            let s = [i, j].map(|k| pp.cum[k] + (p - path[k]).norm());
-            if total - s[1] > END_AT_CROSSING * width {
-                return false;
-            }
-            // The arm of the crossed pass the end runs on into: ahead along it, or behind.
-            let arm = |sign: f64| unit(pp.at(s[0] + sign * 1.5 * width) - pp.at(s[0]));
-            let Some(runs_on) = [1.0, -1.0]
-                .into_iter()
-                .find(|&sign| arm(sign).dot(&end_dir) >= RUNS_ON_COS)
-            else {
-                return false;
-            };
-            let strand = |k: usize| {
-                let at = move |t: f64| pp.at(s[k] + t) - half;
-                let sampled = move |t: f64| windows.sampled(s[k] + t, (s[0], s[1]));
-                (at, sampled)
-            };
-            let ((a0, s0), (a1, s1)) = (strand(0), strand(1));
-            let crossed = over_under::Strand {
-                at: &a0,
-                sampled: &s0,
-            };
-            let end = over_under::Strand {
-                at: &a1,
-                sampled: &s1,
-            };
-            // The arm the end runs on into lies on the table and the other is lifted: the
-            // end came in along the under strand, and the pass turned off it onto the end
-            // lying over it. (The other way about is also what a true end lying over the
-            // strand at a shallow angle reads as: its tip covers the arm it points along.)
-            over_under::changes_level(depth, width, &crossed, &end)
-                .is_some_and(|higher| higher != runs_on)
-        })
-        .map(|&(_, _, p)| p - half)
-        .collect()
-}
-
-/// How near the free end (rope widths of arc) a crossing is the end's own.
-const END_AT_CROSSING: f64 = 2.0;
-
-/// The cosine of the widest angle between the free end's direction and an arm of the pass
-/// it stops at for the end to be running on into that arm (35°).
-const RUNS_ON_COS: f64 = 0.819;
 
 /// A pixel polyline with arc length, for sampling strands near a crossing.
 struct PixelPath<'a> {

@@ -68,17 +68,6 @@ const SIGNIFICANT: f64 = 0.05;
 /// little about where they part, and samples taken while they still coincide read the same
 /// pixels for both.
 fn separated_samples(own: &Strand, other: &[P2], width: f64, sign: f64) -> Vec<(P2, V2)> {
-    separated_samples_from(own, other, width, sign, 0.0)
-}
-
-/// [`separated_samples`] from `start` px of arc out at the nearest.
-fn separated_samples_from(
-    own: &Strand,
-    other: &[P2],
-    width: f64,
-    sign: f64,
-    start: f64,
-) -> Vec<(P2, V2)> {
     let step = 0.5f64.max(width / 12.0);
     let mut out = Vec::new();
     let mut from = None;
@@ -86,9 +75,7 @@ fn separated_samples_from(
     while t <= SEPARATION_REACH * width {
         let p = (own.at)(sign * t);
         match from {
-            None if t >= start && distance_to_polyline(p, other) >= SEPARATION * width => {
-                from = Some(t)
-            }
+            None if distance_to_polyline(p, other) >= SEPARATION * width => from = Some(t),
             Some(f) if t - f > 0.8 * width => break,
             _ => {}
         }
@@ -104,16 +91,6 @@ fn separated_samples_from(
         t += step;
     }
     out
-}
-
-/// How far out along `own` (px of arc), on the side `sign`, its midline first stands
-/// [`SEPARATION`] widths from `other`'s; `None` past the reach.
-fn separation(own: &Strand, other: &[P2], width: f64, sign: f64) -> Option<f64> {
-    let step = 0.5f64.max(width / 12.0);
-    let n = (SEPARATION_REACH * width / step) as usize;
-    (0..=n)
-        .map(|k| k as f64 * step)
-        .find(|&t| distance_to_polyline((own.at)(sign * t), other) >= SEPARATION * width)
 }
 
 /// The depth of the rope's crest near `p`: the nearest depth across the strand within
@@ -193,47 +170,6 @@ fn table_depth(depth: &DepthMap, c: P2, width: f64) -> Option<f64> {
         })
         .map(f64::from)
         .reduce(f64::max)
-}
-
-/// How much higher one side of a pass through a crossing may stand than the other before the
-/// pass is taken to join a strand lying over the crossing to one lying under it, as a fraction
-/// of the lower side's height above the table (a rope's height, about a diameter).
-const LEVEL_CHANGE: f64 = 0.5;
-
-/// Where `own`, read through its crossing with `other`, changes level there, which side
-/// is higher: `Some(1.0)` ahead (along `own`), `Some(-1.0)` behind, `None` where it keeps its
-/// level or either side gives nothing to sample. One side lifted as an over strand is near a
-/// crossing, the other lying on the table as an under strand does: a strand keeps its level
-/// through a crossing, so such a pass pairs an arm of the over strand with one of the under
-/// strand (a wrong turn), or reads a free end's tip lying on the strand on one side.
-pub fn changes_level(depth: &DepthMap, width: f64, own: &Strand, other: &Strand) -> Option<f64> {
-    let line = polyline(other, width);
-    // Both sides read as far out: the over strand's lift falls off with the distance from
-    // the crossing, and a strand parts from the other sooner on one side where it curves
-    // (round a small loop) or the other does.
-    let (a, b) = (
-        separation(own, &line, width, -1.0)?,
-        separation(own, &line, width, 1.0)?,
-    );
-    let start = a.max(b);
-    let side = |sign: f64| {
-        let (mut s, mut n) = (0.0f64, 0usize);
-        for (p, normal) in separated_samples_from(own, &line, width, sign, start) {
-            if let Some(v) = crest_depth(depth, p, normal, width) {
-                s += v as f64;
-                n += 1;
-            }
-        }
-        (n > 0).then(|| s / n as f64)
-    };
-    let (behind, ahead) = (side(-1.0)?, side(1.0)?);
-    let table = table_depth(depth, (own.at)(0.0), width)?;
-    let lower = (table - behind.max(ahead)).max(0.0);
-    ((behind - ahead).abs() > LEVEL_CHANGE * lower && lower > 0.0).then_some(if ahead < behind {
-        1.0
-    } else {
-        -1.0
-    })
 }
 
 /// `true` when the first strand is over, judged from the image alone (after mBEST: the over
@@ -396,68 +332,6 @@ mod tests {
         let depth = scene(120, d, &[(a.0, a.1, &flat), (b.0, b.1, &lift)]);
         assert_ne!(judge(&depth, d, a, b), Some(true));
         assert_ne!(judge(&depth, d, b, a), Some(false));
-    }
-
-    #[test]
-    fn a_pass_turning_from_the_under_strand_onto_the_over_one_changes_level() {
-        let (c, d) = (P2::new(60.0, 60.0), 8.0);
-        let flat = |_: f64| 0.0;
-        let lift = bump(d);
-        let all = |_: f64| true;
-        for angle in [90.0, 60.0, 45.0] {
-            let (a, b) = (dir(0.0), dir(angle));
-            let depth = scene(120, d, &[(c, a, &flat), (c, b, &lift)]);
-            let along = |u: V2| move |t: f64| c + u * t;
-            let (fa, fb) = (along(a), along(b));
-            let (sa, sb) = (
-                Strand {
-                    at: &fa,
-                    sampled: &all,
-                },
-                Strand {
-                    at: &fb,
-                    sampled: &all,
-                },
-            );
-            assert_eq!(
-                changes_level(&depth, d, &sa, &sb),
-                None,
-                "{angle}°, under strand"
-            );
-            assert_eq!(
-                changes_level(&depth, d, &sb, &sa),
-                None,
-                "{angle}°, over strand"
-            );
-            // Turning at the crossing: the under strand's one arm joined to the over
-            // strand's, and the other two arms joined likewise.
-            let turn1 = |t: f64| if t < 0.0 { c + a * t } else { c + b * t };
-            let turn2 = |t: f64| if t < 0.0 { c + b * t } else { c + a * t };
-            let (s1, s2) = (
-                Strand {
-                    at: &turn1,
-                    sampled: &all,
-                },
-                Strand {
-                    at: &turn2,
-                    sampled: &all,
-                },
-            );
-            // The first runs from the under strand onto the over one, the second back. At 45°
-            // the strands part where the lift is down to a third of a diameter, too little
-            // to be sure of: the depth may abstain there, but never names the wrong side.
-            let (first, second) = (
-                changes_level(&depth, d, &s1, &s2),
-                changes_level(&depth, d, &s2, &s1),
-            );
-            if angle > 50.0 {
-                assert_eq!(first, Some(1.0), "{angle}°, first turn");
-                assert_eq!(second, Some(-1.0), "{angle}°, second turn");
-            } else {
-                assert_ne!(first, Some(-1.0), "{angle}°, first turn");
-                assert_ne!(second, Some(1.0), "{angle}°, second turn");
-            }
-        }
     }
 
     #[test]
