@@ -688,61 +688,6 @@ fn length(p: &[P2]) -> f64 {
     p.windows(2).map(|w| (w[1] - w[0]).norm()).sum()
 }
 
-/// Where along a midline (image pixels) the depth may be sampled for a crossing's strands.
-struct PassWindows {
-    /// The stretch of arc in view: where the midline meets the image border, its last width
-    /// and a half was extrapolated to the border, not measured, and may run along the rope's
-    /// edge, so the depth is not sampled there, nor past the ends (a free end's last point is
-    /// the rope's tip, kept).
-    lo: f64,
-    hi: f64,
-    /// Every passage of the midline through a crossing, in px of arc.
-    passages: Vec<f64>,
-    width: f64,
-    /// Whether the midline ends inside the image.
-    free_end: bool,
-}
-
-impl PassWindows {
-    fn new(pp: &PixelPath, crossings: &[Intersection], width: f64, size: (u32, u32)) -> Self {
-        let (wx, wy) = (size.0 as f64 - 1.0, size.1 as f64 - 1.0);
-        let on_border = |p: P2| p.x < 2.0 || p.y < 2.0 || p.x > wx - 2.0 || p.y > wy - 2.0;
-        let lead = |p: Option<&P2>| {
-            if p.is_some_and(|&p| on_border(p)) {
-                1.5 * width
-            } else {
-                0.0
-            }
-        };
-        let px_len = *pp.cum.last().unwrap_or(&0.0);
-        PassWindows {
-            lo: lead(pp.pts.first()),
-            hi: px_len - lead(pp.pts.last()),
-            passages: crossings
-                .iter()
-                .flat_map(|&(i, j, p)| [i, j].map(|k| pp.cum[k] + (p - pp.pts[k]).norm()))
-                .collect(),
-            width,
-            free_end: pp.pts.last().is_some_and(|&p| !on_border(p)),
-        }
-    }
-
-    /// Whether the depth may be sampled at `s` px of arc for the crossing whose passages are
-    /// `own`: in view, and nearer its own crossing than any other. Two strands twisted about
-    /// each other cross again a few widths on with the other on top, and at a shallow angle
-    /// the window would reach that crossing on the side towards it.
-    fn sampled(&self, s: f64, own: (f64, f64)) -> bool {
-        if !(self.lo..=self.hi).contains(&s) {
-            return false;
-        }
-        let to_own = (s - own.0).abs().min((s - own.1).abs());
-        self.passages.iter().all(|&c| {
-            let mine = (c - own.0).abs().min((c - own.1).abs()) < 0.5 * self.width;
-            mine || (s - c).abs() >= to_own
-        })
-    }
-}
-
 /// A pixel polyline with arc length, for sampling strands near a crossing.
 struct PixelPath<'a> {
     pts: &'a [P2],
@@ -805,8 +750,36 @@ fn build(
             V2::new(1.0, 0.0)
         }
     };
-    let windows = PassWindows::new(&pp, crossings, width, (image.width(), image.height()));
-    let free_end = windows.free_end;
+    let (wx, wy) = (image.width() as f64 - 1.0, image.height() as f64 - 1.0);
+    let on_border = |p: P2| p.x < 2.0 || p.y < 2.0 || p.x > wx - 2.0 || p.y > wy - 2.0;
+    // Where the midline meets the image border, its last width and a half was extrapolated
+    // to the border, not measured, and may run along the rope's edge: the depth is not
+    // sampled there, nor past the end (a free end's last point is the rope's tip, kept).
+    let lead = |p: Option<&P2>| {
+        if p.is_some_and(|&p| on_border(p)) {
+            1.5 * width
+        } else {
+            0.0
+        }
+    };
+    let (lo, hi) = (lead(pixel_path.first()), px_len - lead(pixel_path.last()));
+    let free_end = pixel_path.last().is_some_and(|&p| !on_border(p));
+    let in_view = |s: f64| (lo..=hi).contains(&s);
+    // Every passage of the midline through a crossing, in px of arc. A strand's depth is
+    // sampled only where it is nearer its own crossing than any other: two strands twisted
+    // about each other cross again a few widths on with the other on top, and at a shallow
+    // angle the window would reach that crossing on the side towards it.
+    let passages: Vec<f64> = crossings
+        .iter()
+        .flat_map(|&(i, j, p)| [i, j].map(|k| pp.cum[k] + (p - pixel_path[k]).norm()))
+        .collect();
+    let own_side = |s: f64, own: (f64, f64)| {
+        let to_own = (s - own.0).abs().min((s - own.1).abs());
+        passages.iter().all(|&c| {
+            let mine = (c - own.0).abs().min((c - own.1).abs()) < 0.5 * width;
+            mine || (s - c).abs() >= to_own
+        })
+    };
     let count = std::cell::Cell::new(0usize);
     let too_many = std::cell::Cell::new(None::<P2>);
     let rule = |r: &RawCrossing| -> Result<bool, GraphError> {
@@ -830,8 +803,8 @@ fn build(
         let heading = dir_px(s2, 0.5 * width);
         let behind_end = |t: f64| !at_end || (f1(t) - f2(0.0)).dot(&heading) < 0.0;
         // The depth is not sampled on the midline's stretches into the border.
-        let sampled1 = |t: f64| windows.sampled(s1 + t, (s1, s2)) && behind_end(t);
-        let sampled2 = |t: f64| windows.sampled(s2 + t, (s1, s2));
+        let sampled1 = |t: f64| in_view(s1 + t) && own_side(s1 + t, (s1, s2)) && behind_end(t);
+        let sampled2 = |t: f64| in_view(s2 + t) && own_side(s2 + t, (s1, s2));
         let first = over_under::Strand {
             at: &f1,
             sampled: &sampled1,

@@ -116,60 +116,39 @@ pub fn first_over_by_depth(
     first: &Strand,
     second: &Strand,
 ) -> Option<bool> {
-    let (line1, line2) = (polyline(first, width), polyline(second, width));
+    // Each strand's midline over the reach and a width beyond, a point about every pixel.
+    let polyline = |s: &Strand| {
+        let u = (SEPARATION_REACH + 1.0) * width;
+        let n = u.ceil() as i32;
+        (-n..=n)
+            .map(|k| (s.at)(k as f64 * u / n as f64))
+            .collect::<Vec<_>>()
+    };
+    let (line1, line2) = (polyline(first), polyline(second));
     let mean = |own: &Strand, other: &[P2]| {
-        let [behind, ahead] = side_depths(depth, width, own, other);
-        let (s, n) = [behind, ahead]
-            .into_iter()
-            .flatten()
-            .fold((0.0, 0), |(s, n), (m, k)| (s + m * k as f64, n + k));
+        let (mut s, mut n) = (0.0f64, 0usize);
+        for sign in [-1.0, 1.0] {
+            for (p, normal) in separated_samples(own, other, width, sign) {
+                if let Some(v) = crest_depth(depth, p, normal, width) {
+                    s += v as f64;
+                    n += 1;
+                }
+            }
+        }
         (n > 0).then(|| s / n as f64)
     };
     let (a, b) = (mean(first, &line2)?, mean(second, &line1)?);
-    let height =
-        table_depth(depth, (first.at)(0.0), width).map_or(0.0, |t| (t - a.max(b)).max(0.0));
-    ((a - b).abs() > SIGNIFICANT * height && a != b).then_some(a < b)
-}
-
-/// A strand's midline over the sampling reach and a width beyond, either side of the
-/// crossing, a point about every pixel.
-fn polyline(s: &Strand, width: f64) -> Vec<P2> {
-    let u = (SEPARATION_REACH + 1.0) * width;
-    let n = u.ceil() as i32;
-    (-n..=n).map(|k| (s.at)(k as f64 * u / n as f64)).collect()
-}
-
-/// The mean crest depth of `own` on each side of the crossing (behind it, then ahead), where
-/// it has parted from the other strand's midline `other`, with the number of samples; `None`
-/// for a side with nothing to sample.
-fn side_depths(
-    depth: &DepthMap,
-    width: f64,
-    own: &Strand,
-    other: &[P2],
-) -> [Option<(f64, usize)>; 2] {
-    [-1.0, 1.0].map(|sign| {
-        let (mut s, mut n) = (0.0f64, 0usize);
-        for (p, normal) in separated_samples(own, other, width, sign) {
-            if let Some(v) = crest_depth(depth, p, normal, width) {
-                s += v as f64;
-                n += 1;
-            }
-        }
-        (n > 0).then(|| (s / n as f64, n))
-    })
-}
-
-/// The table's depth about a crossing at `c`: the farthest on a ring two and a half widths
-/// about it.
-fn table_depth(depth: &DepthMap, c: P2, width: f64) -> Option<f64> {
-    (0..24)
+    // The table's depth: the farthest on a ring two and a half widths about the crossing.
+    let c = (first.at)(0.0);
+    let table = (0..24)
         .filter_map(|k| {
             let angle = k as f64 * std::f64::consts::TAU / 24.0;
             depth.sample(c + V2::new(angle.cos(), angle.sin()) * (2.5 * width))
         })
         .map(f64::from)
-        .reduce(f64::max)
+        .reduce(f64::max);
+    let height = table.map_or(0.0, |t| (t - a.max(b)).max(0.0));
+    ((a - b).abs() > SIGNIFICANT * height && a != b).then_some(a < b)
 }
 
 /// `true` when the first strand is over, judged from the image alone (after mBEST: the over
