@@ -291,8 +291,7 @@ pub fn trace_with(
         let crossings: Vec<P2> = midline.1.iter().map(|x| x.2 - V2::new(0.5, 0.5)).collect();
         // Passes side by side through a band the midline was woven through are the band's
         // strands, not passes touching: the depth shows them crossing there.
-        let in_band = |t: &P2| {
-            let t = track_image(&[*t])[0];
+        let in_band = |t: P2| {
             midline
                 .2
                 .iter()
@@ -301,8 +300,7 @@ pub fn trace_with(
         // A free end carried on across a strand (`weave::end_through_lift`) crosses it
         // where the track only came close: the touch there is that crossing.
         let last_piece = midline.0.len().saturating_sub(2);
-        let carried = |t: &P2| {
-            let t = track_image(&[*t])[0];
+        let carried = |t: P2| {
             midline
                 .1
                 .iter()
@@ -310,7 +308,10 @@ pub fn trace_with(
         };
         let mut doubts: Vec<P2> = touches
             .into_iter()
-            .filter(|t| !in_band(t) && !carried(t))
+            .filter(|t| {
+                let t = track_image(&[*t])[0];
+                !in_band(t) && !carried(t)
+            })
             .collect();
         doubts.extend(
             lifts::unexplained(lifts, &crossings, 2.5 * width * scale)
