@@ -614,3 +614,14 @@ fn vision_rendered_free_end_stopped_beside_a_strand_is_carried_across_it() {
         bench_exact(seed, &[image], "free end just past a strand");
     }
 }
+
+#[test]
+fn vision_rendered_limp_over_strand_is_read_from_where_it_leaves_the_other() {
+    // Soft and stiff ropes crossing at a shallow angle: the strands part a couple of widths
+    // out, where the over strand is back on the table, and both strands' mean depths read
+    // the table. The over strand's first samples still show its lift while the under strand
+    // lies flat, and that decides (before, the intensity did, wrongly). Seeds 16 image 98
+    // and 28 image 122.
+    bench_exact(16, &[98], "a limp over strand");
+    bench_exact(28, &[122], "a limp over strand");
+}

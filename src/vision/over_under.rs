@@ -4,6 +4,9 @@
 //! near the crossing while the under strand lies on the table, so the strand whose centreline
 //! is nearer the camera just outside the shared patch is over. The samples start where the
 //! under strand has left the over strand's footprint: its midline 0.7 widths from the other's.
+//! Where the mean depths there tell nothing (a limp over strand back on the table over most
+//! of its samples), the strand flat on the table is under if the other's first samples show
+//! a lift.
 //!
 //! From intensity alone (after mBEST): the over strand's surface runs unbroken through the
 //! crossing, so over the shared patch the image varies least along the over strand's direction
@@ -125,19 +128,21 @@ pub fn first_over_by_depth(
             .collect::<Vec<_>>()
     };
     let (line1, line2) = (polyline(first), polyline(second));
+    // Each strand's mean crest depth over its samples, and its nearest (its highest lift).
     let mean = |own: &Strand, other: &[P2]| {
-        let (mut s, mut n) = (0.0f64, 0usize);
+        let (mut s, mut n, mut top) = (0.0f64, 0usize, f64::INFINITY);
         for sign in [-1.0, 1.0] {
             for (p, normal) in separated_samples(own, other, width, sign) {
                 if let Some(v) = crest_depth(depth, p, normal, width) {
                     s += v as f64;
                     n += 1;
+                    top = top.min(v as f64);
                 }
             }
         }
-        (n > 0).then(|| s / n as f64)
+        (n > 0).then(|| (s / n as f64, top))
     };
-    let (a, b) = (mean(first, &line2)?, mean(second, &line1)?);
+    let ((a, a_top), (b, b_top)) = (mean(first, &line2)?, mean(second, &line1)?);
     // The table's depth: the farthest on a ring two and a half widths about the crossing.
     let c = (first.at)(0.0);
     let table = (0..24)
@@ -148,7 +153,22 @@ pub fn first_over_by_depth(
         .map(f64::from)
         .reduce(f64::max);
     let height = table.map_or(0.0, |t| (t - a.max(b)).max(0.0));
-    ((a - b).abs() > SIGNIFICANT * height && a != b).then_some(a < b)
+    if (a - b).abs() > SIGNIFICANT * height && a != b {
+        return Some(a < b);
+    }
+    // Where the strands part at a shallow angle, the samples begin several widths out, and a
+    // limp rope's over strand may be back on the table over most of them (both means read
+    // the table): its first samples, where it comes off the other strand, still show the
+    // lift, while the under strand lies flat on the table over all of its samples. (Where
+    // both show some lift, as two strands twisted about each other do, this says nothing.)
+    let height = table.map_or(0.0, |t| (t - a_top.min(b_top)).max(0.0));
+    let noise = SIGNIFICANT * height;
+    let flat = |mean: f64, top: f64| mean - top <= noise;
+    match (flat(a, a_top), flat(b, b_top)) {
+        (true, false) if a_top - b_top > noise => Some(false),
+        (false, true) if b_top - a_top > noise => Some(true),
+        _ => None,
+    }
 }
 
 /// `true` when the first strand is over, judged from the image alone (after mBEST: the over
@@ -311,6 +331,45 @@ mod tests {
         let depth = scene(120, d, &[(a.0, a.1, &flat), (b.0, b.1, &lift)]);
         assert_ne!(judge(&depth, d, a, b), Some(true));
         assert_ne!(judge(&depth, d, b, a), Some(false));
+    }
+
+    /// A limp rope's lift of an over strand: a diameter at the crossing, none `reach`
+    /// diameters out.
+    fn limp(d: f64, reach: f64) -> impl Fn(f64) -> f64 {
+        move |t: f64| {
+            let x = (t / (reach * d)).clamp(-1.0, 1.0) * std::f64::consts::FRAC_PI_2;
+            d * x.cos().powi(2)
+        }
+    }
+
+    #[test]
+    fn a_limp_over_strand_back_on_the_table_is_told_by_where_it_leaves_the_other() {
+        // A limp over strand is back on the table a diameter and a half or so out, and where
+        // the strands cross at 30-40° they part (0.7 widths apart) little before that: the
+        // two strands' mean depths over their samples differ too little to tell (as the
+        // depth was read before), but the over strand's first samples still show its lift,
+        // and the under strand is flat on the table.
+        let (c, d) = (P2::new(60.0, 60.0), 8.0);
+        let flat = |_: f64| 0.0;
+        for (reach, angle) in [(1.5, 35.0), (1.5, 40.0), (1.8, 30.0)] {
+            let lift = limp(d, reach);
+            let (a, b) = ((c, dir(0.0)), (c, dir(angle)));
+            let depth = scene(120, d, &[(a.0, a.1, &flat), (b.0, b.1, &lift)]);
+            assert_eq!(judge(&depth, d, a, b), Some(false), "{angle}°, {reach}");
+            assert_eq!(judge(&depth, d, b, a), Some(true), "{angle}°, {reach}");
+        }
+    }
+
+    #[test]
+    fn two_strands_lifted_alike_say_nothing() {
+        // Two strands twisted about each other are both lifted near their crossings: neither
+        // lies flat on the table, and which one is over is not read from their crests.
+        let (c, d) = (P2::new(60.0, 60.0), 8.0);
+        let lift = limp(d, 1.8);
+        let (a, b) = ((c, dir(0.0)), (c, dir(30.0)));
+        let depth = scene(120, d, &[(a.0, a.1, &lift), (b.0, b.1, &lift)]);
+        assert_eq!(judge(&depth, d, a, b), None);
+        assert_eq!(judge(&depth, d, b, a), None);
     }
 
     #[test]
