@@ -616,6 +616,19 @@ fn vision_rendered_free_end_stopped_beside_a_strand_is_carried_across_it() {
 }
 
 #[test]
+fn vision_rendered_track_that_bends_as_no_rope_does_is_searched_past() {
+    // A free end abutting a strand shows as a T. Turning off the strand into the end's arm
+    // and tracing the rope from there the other way round covers the rope and makes the
+    // same crossings, with the over/unders of the part traced backwards read the other way;
+    // the depth finds nothing wrong with it, but it turns by 90° and more within two widths
+    // at the T, which no rope does. That bend is a doubt, and the search goes on to the track
+    // that runs straight through. Seeds 18 image 121 and 9 image 159 (T ends), 17 image 160.
+    bench_exact(18, &[121], "a T at a free end");
+    bench_exact(9, &[159], "a T at a free end");
+    bench_exact(17, &[160], "a sharp bend in the first whole track");
+}
+
+#[test]
 fn vision_rendered_limp_over_strand_is_read_from_where_it_leaves_the_other() {
     // Soft and stiff ropes crossing at a shallow angle: the strands part a couple of widths
     // out, where the over strand is back on the table, and both strands' mean depths read

@@ -9,6 +9,7 @@
 //! contour. Nothing here panics on bad input; every failure is a `VisionError`.
 
 pub mod bench;
+pub mod bends;
 pub mod border;
 pub mod calibration;
 pub mod lifts;
@@ -115,6 +116,9 @@ pub const MAX_CROSSINGS: usize = 24;
 /// benchmark's ropes are 3.5–8.5 px (estimated at most 8.6), so they are traced at full
 /// resolution; the real photos' are 10–16 px (estimated 10.4–15.8), traced 2×2 or 3×3.
 pub const BINNED_WIDTH_PX: f64 = 5.0;
+/// The sharpest bend over two rope widths either side that a finished track may make
+/// (degrees; see `bends`).
+const SHARPEST_BEND_DEG: f64 = 65.0;
 
 /// Options of [`trace_with`].
 #[derive(Clone, Debug, Default)]
@@ -317,6 +321,18 @@ pub fn trace_with(
             lifts::unexplained(lifts, &crossings, 2.5 * width * scale)
                 .into_iter()
                 .map(from_image),
+        );
+        // A bend no rope makes (`bends`), away from the border (where the midline is drawn
+        // on to the image's edge). The search goes back to the blobs near it too: most
+        // often the wrong turn is there.
+        let (iw, ih) = (iw as f64, ih as f64);
+        let margin = 2.0 * width * scale;
+        let in_view =
+            |p: P2| p.x >= margin && p.y >= margin && p.x <= iw - margin && p.y <= ih - margin;
+        doubts.extend(
+            bends::sharp_bends(&midline.0, 2.0 * width * scale, SHARPEST_BEND_DEG, in_view)
+                .into_iter()
+                .map(|p| from_image(p - V2::new(0.5, 0.5))),
         );
         *judged.borrow_mut() = Some((path.to_vec(), midline));
         doubts
