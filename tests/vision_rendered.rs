@@ -1,6 +1,6 @@
 //! Rendered images from the simulated camera: traced and scored against the ground truth.
 
-use knotwork::vision::bench;
+use knotwork::vision::{self, Calibration, bench};
 use rand::SeedableRng;
 
 #[test]
@@ -637,4 +637,37 @@ fn vision_rendered_limp_over_strand_is_read_from_where_it_leaves_the_other() {
     // and 28 image 122.
     bench_exact(16, &[98], "a limp over strand");
     bench_exact(28, &[122], "a limp over strand");
+}
+
+#[test]
+fn vision_rendered_track_the_depth_still_doubts_is_reported() {
+    // Seed 22 image 103: a free end tucked under a strand, where the search finds no track
+    // whose crossings all agree with the depth. The graph is the closest found, and the
+    // warning says so and where, so a user knows to check the crossings there.
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
+    for i in 0..103 {
+        bench::make_recipe(&mut rng, i, i % 9);
+    }
+    let s = bench::make_recipe(&mut rng, 103, 103 % 9)
+        .expect("a sample")
+        .render();
+    let cal = Calibration::from_camera(&s.camera);
+    let t = vision::trace(&s.rgb, Some(&s.depth), &cal).expect("a trace");
+    let w = t
+        .warnings
+        .iter()
+        .find(|w| w.contains("still in doubt"))
+        .unwrap_or_else(|| panic!("no doubt reported: {:?}", t.warnings));
+    // The doubt is where the free end meets the strand, about (543, 425).
+    let at = w
+        .split("first near (")
+        .nth(1)
+        .and_then(|r| r.split(')').next());
+    let xy: Vec<f64> = at
+        .map(|r| r.split(", ").filter_map(|v| v.parse().ok()).collect())
+        .unwrap_or_default();
+    assert!(
+        xy.len() == 2 && (xy[0] - 543.0).hypot(xy[1] - 425.0) < 15.0,
+        "{w}"
+    );
 }

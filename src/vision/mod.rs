@@ -458,6 +458,20 @@ pub fn trace_with(
             end.y + 0.5
         ));
     }
+    // A whole track still doubted after the search (by the depth, a touch or a bend): the
+    // graph is the best found, but not one to trust blindly.
+    if track.whole && !track.doubts.is_empty() {
+        let d = to_image(track.doubts[0]);
+        warnings.push(format!(
+            "the trace is still in doubt at {} place(s), the first near ({:.0}, {:.0}): its \
+             crossings there are not the ones the depth image shows, or it touches itself or \
+             bends as no rope does; the graph is the closest the search found, so check the \
+             crossings there",
+            track.doubts.len(),
+            d.x + 0.5,
+            d.y + 0.5
+        ));
+    }
     if let Stop::Border(p) = track.stop {
         let p = to_image(p);
         warnings.push(format!(
