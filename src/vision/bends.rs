@@ -2,12 +2,13 @@
 //!
 //! A rope lying on the table bends smoothly: on the rendered benchmark the true midline never
 //! turns by more than 47° over two rope widths either side of a point (seeds 3, 18, 22 and 27,
-//! 800 images), and a traced midline that follows it, bridged through crossings, by 60° at the
-//! most away from the image border. A track that turns by far more than that has paired the
-//! arms of a blob wrongly: most often at a free end abutting a strand (a T in the silhouette),
-//! where turning off the strand into the end's arm and tracing the rope from there the other
-//! way round covers the rope and makes the same crossings, with every over/under read the
-//! other way.
+//! 800 images), and a traced midline that follows it, bridged through crossings, by 53° at the
+//! most away from the image border (60° beside it, where the midline is drawn on to the edge).
+//! A track that turns by far more than that (72-118° on those seeds) has paired the arms of a
+//! blob wrongly: most often at a free end abutting a strand (a T in the silhouette), where
+//! turning off the strand into the end's arm and tracing the rope from there the other way
+//! round covers the rope and makes the same crossings, with every over/under read the other
+//! way.
 
 use crate::geometry::P2;
 
