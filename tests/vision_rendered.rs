@@ -140,16 +140,21 @@ fn bench_exact(seed: u64, hard: &[usize], why: &str) {
     }
 }
 
-/// Traces benchmark image `idx` of dataset `seed` (with depth) and asserts it gives the true
-/// Gauss code with a contour RMS error under `max_rms_px`.
-fn bench_exact_within(seed: u64, idx: usize, max_rms_px: f64) {
+/// Benchmark image `idx` of dataset `seed`, rendered.
+fn bench_sample(seed: u64, idx: usize) -> bench::Sample {
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     for i in 0..idx {
         bench::make_recipe(&mut rng, i, i % 9);
     }
-    let s = bench::make_recipe(&mut rng, idx, idx % 9)
+    bench::make_recipe(&mut rng, idx, idx % 9)
         .expect("a sample")
-        .render();
+        .render()
+}
+
+/// Traces benchmark image `idx` of dataset `seed` (with depth) and asserts it gives the true
+/// Gauss code with a contour RMS error under `max_rms_px`.
+fn bench_exact_within(seed: u64, idx: usize, max_rms_px: f64) {
+    let s = bench_sample(seed, idx);
     let o = bench::score(&s, true);
     let rms = (o.sq_err / o.points as f64).sqrt();
     assert!(
@@ -644,13 +649,7 @@ fn vision_rendered_track_the_depth_still_doubts_is_reported() {
     // Seed 22 image 103: a free end tucked under a strand, where the search finds no track
     // whose crossings all agree with the depth. The graph is the closest found, and the
     // warning says so and where, so a user knows to check the crossings there.
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(22);
-    for i in 0..103 {
-        bench::make_recipe(&mut rng, i, i % 9);
-    }
-    let s = bench::make_recipe(&mut rng, 103, 103 % 9)
-        .expect("a sample")
-        .render();
+    let s = bench_sample(22, 103);
     let cal = Calibration::from_camera(&s.camera);
     let t = vision::trace(&s.rgb, Some(&s.depth), &cal).expect("a trace");
     let w = t

@@ -20,14 +20,8 @@ pub fn sharp_bends(path: &[P2], span: f64, limit_deg: f64, keep: impl Fn(P2) -> 
     if n < 3 || span <= 0.0 {
         return Vec::new();
     }
-    let mut cum = Vec::with_capacity(n);
-    let mut acc = 0.0;
-    for (k, p) in path.iter().enumerate() {
-        if k > 0 {
-            acc += (p - path[k - 1]).norm();
-        }
-        cum.push(acc);
-    }
+    let cum = super::arc_lengths(path);
+    let acc = cum[n - 1];
     // The point `s` px of arc along, from the segment at or after `from` (both chord ends
     // only move forward as the point does).
     let at = |from: &mut usize, s: f64| {

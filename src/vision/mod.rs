@@ -703,7 +703,7 @@ fn untangle(path: &mut Vec<P2>, width: f64, mut xs: Vec<Intersection>) -> Vec<In
 }
 
 /// Arc length (px) from the first point to each point of `path`.
-fn arc_lengths(path: &[P2]) -> Vec<f64> {
+pub(crate) fn arc_lengths(path: &[P2]) -> Vec<f64> {
     let mut cum = Vec::with_capacity(path.len());
     let mut acc = 0.0;
     for (k, p) in path.iter().enumerate() {

@@ -1032,14 +1032,7 @@ impl<'a> Tracker<'a> {
         if n < 4 {
             return Vec::new();
         }
-        let mut cum = Vec::with_capacity(n);
-        let mut acc = 0.0;
-        for (k, p) in path.iter().enumerate() {
-            if k > 0 {
-                acc += (p - path[k - 1]).norm();
-            }
-            cum.push(acc);
-        }
+        let cum = super::arc_lengths(path);
         // Points on a grid of 1.3-width cells (every other point: they are about a pixel
         // apart), as linked lists from each cell.
         let cell = 1.3 * w;
