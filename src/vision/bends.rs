@@ -52,16 +52,15 @@ pub fn sharp_bends(path: &[P2], span: f64, limit_deg: f64, keep: impl Fn(P2) -> 
                 }
             }
         }
-        match run {
-            _ if cos < cos_limit => match run {
-                Some((c, _, _)) if c <= cos => {}
-                _ => run = Some((cos, p, s)),
-            },
-            Some((_, q, at_s)) if s - at_s > span => {
-                out.push(q);
-                run = None;
+        if cos < cos_limit {
+            if run.is_none_or(|(c, _, _)| cos < c) {
+                run = Some((cos, p, s));
             }
-            _ => {}
+        } else if let Some((_, q, at_s)) = run
+            && s - at_s > span
+        {
+            out.push(q);
+            run = None;
         }
     }
     if let Some((_, q, _)) = run {

@@ -129,7 +129,7 @@ pub fn first_over_by_depth(
     };
     let (line1, line2) = (polyline(first), polyline(second));
     // Each strand's mean crest depth over its samples, and its nearest (its highest lift).
-    let mean = |own: &Strand, other: &[P2]| {
+    let crests = |own: &Strand, other: &[P2]| {
         let (mut s, mut n, mut top) = (0.0f64, 0usize, f64::INFINITY);
         for sign in [-1.0, 1.0] {
             for (p, normal) in separated_samples(own, other, width, sign) {
@@ -142,7 +142,7 @@ pub fn first_over_by_depth(
         }
         (n > 0).then(|| (s / n as f64, top))
     };
-    let ((a, a_top), (b, b_top)) = (mean(first, &line2)?, mean(second, &line1)?);
+    let ((a, a_top), (b, b_top)) = (crests(first, &line2)?, crests(second, &line1)?);
     // The table's depth: the farthest on a ring two and a half widths about the crossing.
     let c = (first.at)(0.0);
     let table = (0..24)
