@@ -33,7 +33,9 @@ pub struct VisionBenchArgs {
     #[arg(long, default_value_t = 0)]
     pub from: usize,
     /// Print one line per failing image to stderr (and per image whose contour RMS error is
-    /// over 1 px, the ones that weigh on the pooled RMS).
+    /// over 1 px, the ones that weigh on the pooled RMS): the codes, and for a wrong trace
+    /// the pixel where its midline first leaves the true one (a wrong turn), or that it
+    /// follows it as far as it goes (a crossing or over/under wrong, or a trace cut short).
     #[arg(long)]
     pub verbose: bool,
 }
@@ -63,7 +65,7 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
         if (failed || rms > 1.0) && (a.verbose || a.save.is_some()) {
             eprintln!(
                 "img{i:04} {} (made in {gen_ms:.0} ms, traced in {:.1} ms, contour RMS {rms:.2} px \
-                 over {} points): truth {} | {} {} | {} {}{}",
+                 over {} points): truth {} | {} {} | {} {}{}{}",
                 s.preset,
                 o.ms,
                 o.points,
@@ -84,6 +86,12 @@ pub fn run(a: VisionBenchArgs) -> Result<(), CliError> {
                     .as_ref()
                     .map(|e| format!(" error: {e}"))
                     .unwrap_or_default(),
+                match (o.gauss_exact, o.leaves_truth_at) {
+                    (true, _) => String::new(),
+                    (false, Some(p)) =>
+                        format!(" | leaves the true midline at ({:.0}, {:.0})", p.x, p.y),
+                    (false, None) => " | follows the true midline as far as it goes".to_string(),
+                },
             );
         }
         if let Some(dir) = &a.save

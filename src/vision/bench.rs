@@ -353,6 +353,10 @@ pub struct Outcome {
     pub points: usize,
     pub ms: f64,
     pub error: Option<String>,
+    /// Where the traced midline first leaves the true one (image px), on an image traced
+    /// wrong: `None` where it follows the truth throughout (then an over/under or a crossing
+    /// is wrong, not the path).
+    pub leaves_truth_at: Option<P2>,
 }
 
 /// Traces one sample and scores it. `use_depth` decides over/under from depth.
@@ -382,6 +386,7 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
             points: 0,
             ms: 0.0,
             error,
+            leaves_truth_at: None,
         };
     };
     let gauss_exact = error.is_none() && t.graph.gauss_code() == sample.truth.gauss_code();
@@ -411,6 +416,9 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
         let d = crate::geometry::distance_to_polyline(*p, &sample.truth_pixels);
         sq += d * d;
     }
+    let leaves_truth_at = (!gauss_exact)
+        .then(|| leaves_truth_at(&sample.truth_pixels, &t.pixel_path, t.width_px))
+        .flatten();
     Outcome {
         code: t.graph.gauss_code(),
         gauss_exact,
@@ -421,7 +429,42 @@ pub fn score(sample: &Sample, use_depth: bool) -> Outcome {
         points: t.pixel_path.len(),
         ms: t.ms,
         error,
+        leaves_truth_at,
     }
+}
+
+/// Where `traced` first leaves `truth` (both midlines in image px, from the standing end),
+/// walking along both: each traced point is matched to the truth within a little behind and
+/// a few widths ahead of the last match, and the first farther than 1.2 widths from that
+/// stretch is where the track went its own way (a wrong turn at a blob, an end carried on).
+/// `None` where the traced midline follows the truth to its end.
+pub fn leaves_truth_at(truth: &[P2], traced: &[P2], width: f64) -> Option<P2> {
+    if truth.len() < 2 || traced.is_empty() {
+        return None;
+    }
+    let cum = super::arc_lengths(truth);
+    // The truth piece nearest `p` among pieces `lo..hi`, and the distance.
+    let nearest = |p: P2, lo: usize, hi: usize| {
+        (lo..hi)
+            .map(|k| {
+                let d = crate::geometry::distance_to_polyline(p, &truth[k..k + 2]);
+                (d, k)
+            })
+            .min_by(|a, b| a.0.total_cmp(&b.0))
+    };
+    let pieces = truth.len() - 1;
+    let (_, mut at) = nearest(traced[0], 0, pieces)?;
+    for &p in traced {
+        let (back, ahead) = (cum[at] - 2.0 * width, cum[at] + 8.0 * width);
+        let lo = cum.partition_point(|&c| c < back).min(pieces - 1);
+        let hi = cum.partition_point(|&c| c <= ahead).clamp(lo + 1, pieces);
+        let (d, k) = nearest(p, lo, hi)?;
+        if d > 1.2 * width {
+            return Some(p);
+        }
+        at = k;
+    }
+    None
 }
 
 /// Runs the benchmark over `images` samples from `seed`.
@@ -489,5 +532,56 @@ pub fn summarise(outs: &[Outcome], seed: u64, crossings: usize) -> VisionBenchRe
         over_under_accuracy_found_intensity: f64::NAN,
         gauss_exact_rate_intensity: f64::NAN,
         render_ms_median: f64::NAN,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn line(from: (f64, f64), to: (f64, f64), n: usize) -> Vec<P2> {
+        (0..=n)
+            .map(|k| {
+                let t = k as f64 / n as f64;
+                P2::new(from.0 + (to.0 - from.0) * t, from.1 + (to.1 - from.1) * t)
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_track_that_follows_the_truth_never_leaves_it() {
+        // The truth in 4 px pieces, the track every pixel and 2 px off to one side.
+        let truth = line((0.0, 100.0), (400.0, 100.0), 100);
+        let traced = line((0.0, 102.0), (390.0, 102.0), 390);
+        assert_eq!(leaves_truth_at(&truth, &traced, 6.0), None);
+    }
+
+    #[test]
+    fn a_track_that_turns_off_is_caught_where_it_turns() {
+        // The truth runs on to the right; the track turns down at x = 200 onto rope of its
+        // own (a strand crossing there, say), and is caught within a width and a half.
+        let truth = line((0.0, 100.0), (400.0, 100.0), 100);
+        let mut traced = line((0.0, 100.0), (200.0, 100.0), 200);
+        traced.extend(line((200.0, 100.0), (200.0, 300.0), 200));
+        let p = leaves_truth_at(&truth, &traced, 6.0).expect("left");
+        assert!((p - P2::new(200.0, 108.0)).norm() < 2.0, "{p:?}");
+    }
+
+    #[test]
+    fn a_track_that_jumps_to_a_later_stretch_lying_near_leaves_the_truth() {
+        // The rope comes back along itself 20 px below (a long loop); a track that hops
+        // across to the return stretch, skipping the loop, has left the truth, though every
+        // point of it lies on the rope.
+        let mut truth = line((0.0, 100.0), (300.0, 100.0), 75);
+        truth.extend(line((300.0, 100.0), (300.0, 120.0), 5).into_iter().skip(1));
+        truth.extend(line((300.0, 120.0), (0.0, 120.0), 75).into_iter().skip(1));
+        let mut traced = line((0.0, 100.0), (100.0, 100.0), 100);
+        traced.extend(line((100.0, 100.0), (100.0, 120.0), 20).into_iter().skip(1));
+        traced.extend(line((100.0, 120.0), (0.0, 120.0), 100).into_iter().skip(1));
+        let p = leaves_truth_at(&truth, &traced, 6.0).expect("left");
+        assert!(
+            (p.x - 100.0).abs() < 1.0 && p.y > 100.0 && p.y < 120.0,
+            "{p:?}"
+        );
     }
 }
