@@ -670,3 +670,14 @@ fn vision_rendered_track_the_depth_still_doubts_is_reported() {
         "{w}"
     );
 }
+
+#[test]
+fn vision_rendered_band_that_measures_as_one_strand_is_looked_past() {
+    // Seed 28 image 168: a thin soft rope (4 px) whose loop comes back into a band it made
+    // with the rope's first pass (two crossings a few widths apart). The merged band there
+    // measures as one clean strand, so the first look past the blob takes it, and it runs
+    // along the pass traced before; looking again from farther out found the same section
+    // and the rope was ended inside the blob, leaving a fifth of it untraced. The second
+    // look now goes on past the ways out already taken, to the loop's side leaving the band.
+    bench_exact(28, &[168], "a band that measures as one strand");
+}

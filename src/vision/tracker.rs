@@ -903,17 +903,32 @@ impl<'a> Tracker<'a> {
     /// clear, and inside a crossing (a few rope widths of merged strands, holes in the
     /// thresholded rope) that can be a short hop still inside the blob, whose strands ahead
     /// then look like no rope at all. Farther out the arms have separated. The ways out that
-    /// lie along one already taken (within half a width of its first stretch) are left out.
+    /// lie along one already taken (within half a width of its first stretch) are left out,
+    /// and where that leaves none the look goes on from past them: a thin rope's band (two
+    /// strands side by side) can measure as one clean strand, which the first look took and
+    /// which then ran along the strand traced before, while the true way out leaves the band
+    /// farther on.
     fn rescan(&self, d: &Decision, path: &[P2]) -> Vec<Section> {
         let w = self.w;
-        let Exit::Continue(cands) = self.exit(d.m0, d.d0, d.kappa, path, 2.5 * w + 1.0, true)
-        else {
-            return Vec::new();
-        };
-        cands
-            .into_iter()
-            .filter(|s| d.tried.iter().all(|t| nearest(t, s.mid()) > 0.5 * w))
-            .collect()
+        let mut r0 = 2.5 * w + 1.0;
+        while r0 <= 14.0 * w + 4.0 {
+            let Exit::Continue(cands) = self.exit(d.m0, d.d0, d.kappa, path, r0, true) else {
+                return Vec::new();
+            };
+            let farthest = cands
+                .iter()
+                .map(|s| (s.mid() - d.m0).norm())
+                .fold(0.0, f64::max);
+            let new: Vec<Section> = cands
+                .into_iter()
+                .filter(|s| d.tried.iter().all(|t| nearest(t, s.mid()) > 0.5 * w))
+                .collect();
+            if !new.is_empty() {
+                return new;
+            }
+            r0 = farthest.max(r0) + 0.5 * w.max(2.0);
+        }
+        Vec::new()
     }
 
     /// Rope pixels of the traced rope's blob (the rope pixels joined to the path) farther than
