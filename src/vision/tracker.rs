@@ -920,10 +920,13 @@ impl<'a> Tracker<'a> {
                 .map(|s| (s.mid() - d.m0).norm())
                 .fold(0.0, f64::max);
             let new: Vec<Section> = cands
-                .into_iter()
+                .iter()
+                .copied()
                 .filter(|s| d.tried.iter().all(|t| nearest(t, s.mid()) > 0.5 * w))
                 .collect();
-            if !new.is_empty() {
+            // (Only past a band measured as one strand, wider than the rope: elsewhere a
+            // way out found farther on is most often a strand beyond the blob.)
+            if !new.is_empty() || !cands.iter().any(|s| s.width() > 1.25 * w) {
                 return new;
             }
             r0 = farthest.max(r0) + 0.5 * w.max(2.0);
