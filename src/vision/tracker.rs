@@ -905,10 +905,9 @@ impl<'a> Tracker<'a> {
     /// then look like no rope at all. Farther out the arms have separated. The ways out that
     /// lie along one already taken (within half a width of its first stretch) are left out,
     /// and where that leaves none and one of them was wider than the rope, the look goes on
-    /// from past them: a thin rope's band (two
-    /// strands side by side) can measure as one clean strand, which the first look took and
-    /// which then ran along the strand traced before, while the true way out leaves the band
-    /// farther on.
+    /// from past them: a thin rope's band (two strands side by side) can measure as one clean
+    /// strand, which the first look took and which then ran along the strand traced before,
+    /// while the true way out leaves the band farther on.
     fn rescan(&self, d: &Decision, path: &[P2]) -> Vec<Section> {
         let w = self.w;
         let mut r0 = 2.5 * w + 1.0;
