@@ -681,3 +681,15 @@ fn vision_rendered_band_that_measures_as_one_strand_is_looked_past() {
     // look now goes on past the ways out already taken, to the loop's side leaving the band.
     bench_exact(28, &[168], "a band that measures as one strand");
 }
+
+#[test]
+fn vision_rendered_second_look_goes_on_past_ways_out_already_taken() {
+    // Benchmark images where every way out the second look past a blob found at its first
+    // radius had been taken already (a hop still inside merged strands, or the strand traced
+    // before), so going back there ended the rope inside the blob and the track was wrong.
+    // The look now goes on outwards, past those, to a way out not taken yet.
+    bench_exact(8, &[70], "second look goes on outwards");
+    bench_exact(21, &[114], "second look goes on outwards");
+    bench_exact(22, &[12], "second look goes on outwards");
+    bench_exact(23, &[67], "second look goes on outwards");
+}

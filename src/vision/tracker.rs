@@ -133,8 +133,11 @@ const VISIT_CELL: f64 = 3.0;
 
 /// How many times a track may go back to an earlier blob and take its next continuation.
 /// (Most tracks never do; with a depth image to say which whole tracks are wrong, seed 8
-/// image 35 took 25 goes and seed 5 image 161 over 48: 24 left them wrong.)
-const MAX_BACKTRACKS: usize = 64;
+/// image 35 took 25 goes and seed 5 image 161 over 48: 24 left them wrong. Since a blob
+/// looked past again goes on outwards past the ways out already taken, its new ways out
+/// are more choices to try: seed 8 image 35 then takes 77 to 82 goes and seed 1 image 256
+/// 83 to 88, and 64 left them wrong; 160 would mend one image more in 5,864 than 96.)
+const MAX_BACKTRACKS: usize = 96;
 
 /// A choice made at a blob: where the path stood, and the continuations not taken.
 struct Decision {
@@ -904,10 +907,12 @@ impl<'a> Tracker<'a> {
     /// thresholded rope) that can be a short hop still inside the blob, whose strands ahead
     /// then look like no rope at all. Farther out the arms have separated. The ways out that
     /// lie along one already taken (within half a width of its first stretch) are left out,
-    /// and where that leaves none and one of them was wider than the rope, the look goes on
-    /// from past them: a thin rope's band (two strands side by side) can measure as one clean
-    /// strand, which the first look took and which then ran along the strand traced before,
-    /// while the true way out leaves the band farther on.
+    /// and where that leaves none the look goes on from past them, until it finds a way out
+    /// not taken yet: a way out can be a hop still inside merged strands, or a thin rope's
+    /// band (two strands side by side) that measures as one clean strand, which the first
+    /// look took and which then ran along the strand traced before, while the true way out
+    /// leaves the band farther on. (Each new way out is one more choice for the search, whose
+    /// budget, `MAX_BACKTRACKS`, allows for them.)
     fn rescan(&self, d: &Decision, path: &[P2]) -> Vec<Section> {
         let w = self.w;
         let mut r0 = 2.5 * w + 1.0;
@@ -924,9 +929,7 @@ impl<'a> Tracker<'a> {
                 .copied()
                 .filter(|s| d.tried.iter().all(|t| nearest(t, s.mid()) > 0.5 * w))
                 .collect();
-            // (Only past a band measured as one strand, wider than the rope: elsewhere a
-            // way out found farther on is most often a strand beyond the blob.)
-            if !new.is_empty() || !cands.iter().any(|s| s.width() > 1.25 * w) {
+            if !new.is_empty() {
                 return new;
             }
             r0 = farthest.max(r0) + 0.5 * w.max(2.0);
