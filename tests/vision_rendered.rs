@@ -693,3 +693,12 @@ fn vision_rendered_second_look_goes_on_past_ways_out_already_taken() {
     bench_exact(22, &[12], "second look goes on outwards");
     bench_exact(23, &[67], "second look goes on outwards");
 }
+
+#[test]
+fn vision_rendered_rope_along_the_border_is_tracked_the_way_it_comes_in() {
+    // Seed 33 image 170: the rope runs along the top edge for a few widths, a sliver of it in
+    // the image, before it turns in. The start pointed along the border the way the rope
+    // leaves the image, and that track ended at once; a start a few widths in then took a
+    // strand farther down. The other way along the border is now tried as well.
+    bench_exact(33, &[170], "rope along the border");
+}

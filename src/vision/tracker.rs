@@ -473,6 +473,25 @@ impl<'a> Tracker<'a> {
             }
             _ => a,
         };
+        // A rope running along the border (a sliver of it in the image, the rest beyond the
+        // edge) gives a start pointing along the border, which may be the way the rope leaves
+        // the image as well as the way it comes in: unless the track is the answer, the other
+        // way is tried too (seed 33 image 170).
+        let found = if s0.d.dot(&run.inward).abs() < 0.5
+            && !found.as_ref().is_some_and(|f| f.2.settled())
+        {
+            let back = Section {
+                l: s0.r,
+                r: s0.l,
+                d: -s0.d,
+            };
+            self.widths.clear();
+            self.forget_visits();
+            let b = self.track_from_border(p0, run, back, reach0, &uncut);
+            Self::better(found, b)
+        } else {
+            found
+        };
         // That is the track unless every start at the border ended at once (or none began): a
         // rope leaving at a steep slant may have no whole section on its border run (each
         // one across the rope there meets the border, and the narrowest runs along it). It
