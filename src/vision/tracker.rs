@@ -466,8 +466,7 @@ impl<'a> Tracker<'a> {
         let a = self.track_from_border(p0, run, s0, reach0, &uncut);
         let found = match other {
             Some(u) if !a.as_ref().is_some_and(|a| a.2.settled()) => {
-                self.widths.clear();
-                self.forget_visits();
+                self.restart();
                 let b = self.track_from_border(p0, run, u, reach0, &uncut);
                 Self::better(a, b)
             }
@@ -485,8 +484,7 @@ impl<'a> Tracker<'a> {
                 r: s0.l,
                 d: -s0.d,
             };
-            self.widths.clear();
-            self.forget_visits();
+            self.restart();
             let b = self.track_from_border(p0, run, back, reach0, &uncut);
             Self::better(found, b)
         } else {
@@ -513,8 +511,7 @@ impl<'a> Tracker<'a> {
         } else {
             run.centre
         };
-        self.widths.clear();
-        self.forget_visits();
+        self.restart();
         let c = self.track_from_at(deep, start);
         Self::better(found, c).map(with_untraced)
     }
@@ -598,10 +595,15 @@ impl<'a> Tracker<'a> {
             _ => None,
         };
         let Some(second) = retry else { return a };
-        self.widths.clear();
-        self.forget_visits();
+        self.restart();
         let b = self.track_from(second);
         Self::better(a, b)
+    }
+
+    /// Forgets the widths and the visits of the track before, for a track from another start.
+    fn restart(&mut self) {
+        self.widths.clear();
+        self.forget_visits();
     }
 
     /// Tracks from the first section `s1` (a width in from the border, or on it) to the free
@@ -944,8 +946,7 @@ impl<'a> Tracker<'a> {
                 .map(|s| (s.mid() - d.m0).norm())
                 .fold(0.0, f64::max);
             let new: Vec<Section> = cands
-                .iter()
-                .copied()
+                .into_iter()
                 .filter(|s| d.tried.iter().all(|t| nearest(t, s.mid()) > 0.5 * w))
                 .collect();
             if !new.is_empty() {
