@@ -137,6 +137,46 @@ pub struct Compiled {
     pub final_gauss_code: String,
     /// The intended Gauss code after each source statement.
     pub gauss_after: Vec<(usize, String)>,
+    /// Each source statement as the interpreter needs it (pass 1's view of the rope then).
+    pub statements: Vec<StatementIntent>,
+}
+
+/// What one segment-level statement asks of the rope, in the segment numbers the rope has
+/// just before it runs: the closed-loop interpreter (`tying`) realises it on the rope as it
+/// lies, instead of running pass 2's fixed commands.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StatementIntent {
+    /// Source line and the statement in words.
+    pub line: usize,
+    pub text: String,
+    pub action: IntentAction,
+    /// Segments the rope has before the statement (2k + 1).
+    pub segments_before: usize,
+    /// The intended signed Gauss code before and after the statement.
+    pub gauss_before: String,
+    pub gauss_after: String,
+    /// The fraction of the rope that should lie beyond the free end's newest crossing once
+    /// the statement is done, so the statements still to come have rope (pass 2's equal
+    /// final segments); for `extend`, the fraction before it.
+    pub tail_after: f64,
+}
+
+/// The action of a statement.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum IntentAction {
+    /// Carry the free end over or under segment `target` (numbered before the statement),
+    /// coming from `from` (for someone on `target` facing the free end).
+    Cross {
+        layer: Layer,
+        from: Side,
+        curving: Option<Curve>,
+        target: usize,
+    },
+    /// Lengthen and shape the last segment.
+    Extend {
+        amount: Amount,
+        curving: Option<Curve>,
+    },
 }
 
 fn sign_of(layer: Layer, from: Side) -> i8 {
@@ -205,17 +245,26 @@ fn curve_words(c: &Curve) -> String {
 }
 
 /// Pass 1's result: the final abstract knot, the steps, and the Gauss code after each line.
-type Pass1 = (AbstractKnot, Vec<Step>, Vec<(usize, String)>);
+type Pass1 = (
+    AbstractKnot,
+    Vec<Step>,
+    Vec<(usize, String)>,
+    Vec<StatementIntent>,
+);
 
 /// Pass 1: simulate on the abstract knot.
 fn pass1(p: &SegProgram, path: &str, source: &str) -> Result<Pass1, Diagnostics> {
     let mut k = AbstractKnot::new();
     let mut steps = Vec::new();
     let mut after = Vec::new();
+    let mut intents = Vec::new();
     let mut errors = Vec::new();
     let mut next_id = 0;
     for st in &p.statements {
         let text = describe(&st.statement);
+        let gauss_before = k.gauss_code();
+        let segments_before = k.segment_count();
+        let action;
         match &st.statement {
             SegStatement::Cross {
                 layer,
@@ -254,6 +303,12 @@ fn pass1(p: &SegProgram, path: &str, source: &str) -> Result<Pass1, Diagnostics>
                 let interior = (ib - ia - 1).max(0) as usize;
                 let j = interior / 2; // middle sub-segment, nearer the standing end on a tie
                 let insert_at = (ia + 1) as usize + j;
+                action = IntentAction::Cross {
+                    layer: *layer,
+                    from: *from,
+                    curving: *curving,
+                    target: insert_at,
+                };
                 k.crossings += 1;
                 let sign = sign_of(*layer, *from);
                 let on_x = next_id;
@@ -309,6 +364,10 @@ fn pass1(p: &SegProgram, path: &str, source: &str) -> Result<Pass1, Diagnostics>
                 }));
             }
             SegStatement::Extend { amount, curving } => {
+                action = IntentAction::Extend {
+                    amount: *amount,
+                    curving: *curving,
+                };
                 let before = k.passages.iter().map(|p| p.id).collect();
                 steps.push(Step::Extend {
                     line: st.line,
@@ -320,9 +379,18 @@ fn pass1(p: &SegProgram, path: &str, source: &str) -> Result<Pass1, Diagnostics>
             }
         }
         after.push((st.line, k.gauss_code()));
+        intents.push(StatementIntent {
+            line: st.line,
+            text: describe(&st.statement),
+            action,
+            segments_before,
+            gauss_before,
+            gauss_after: k.gauss_code(),
+            tail_after: 1.0,
+        });
     }
     if errors.is_empty() {
-        Ok((k, steps, after))
+        Ok((k, steps, after, intents))
     } else {
         Err(Diagnostics {
             path: path.into(),
@@ -413,7 +481,7 @@ fn mv(r: SegmentPosition, dist: f64, theta: f64, phi: f64, exc: f64, dir: Direct
 
 /// Compiles a segment-level program (already parsed) to parametric commands.
 pub fn compile(p: &SegProgram, path: &str, source: &str) -> Result<Compiled, Diagnostics> {
-    let (final_knot, steps, gauss_after) = pass1(p, path, source)?;
+    let (final_knot, steps, gauss_after, mut intents) = pass1(p, path, source)?;
     // Pass 2: equal final segment lengths on a unit rope.
     let n = final_knot.passages.len();
     let unit = 1.0 / (n + 1) as f64;
@@ -423,6 +491,13 @@ pub fn compile(p: &SegProgram, path: &str, source: &str) -> Result<Compiled, Dia
         .enumerate()
         .map(|(k, p)| (p.id, (k + 1) as f64 * unit))
         .collect();
+    let mut tail = 1.0;
+    for (intent, step) in intents.iter_mut().zip(&steps) {
+        if let Step::Cross(c) = step {
+            tail = 1.0 - pos[&c.on_end];
+        }
+        intent.tail_after = tail;
+    }
     let mut statements = Vec::new();
     let mut text = String::new();
     let emit =
@@ -576,6 +651,7 @@ pub fn compile(p: &SegProgram, path: &str, source: &str) -> Result<Compiled, Dia
         text,
         final_gauss_code: final_knot.gauss_code(),
         gauss_after,
+        statements: intents,
     })
 }
 
@@ -610,6 +686,20 @@ cross under loop from left
                 "O1+ U2+ O3- U4- O2+ U1+ O4- U3-"
             ]
         );
+        // The interpreter's view: each statement's target segment, numbered as the rope is then.
+        let targets: Vec<usize> = c
+            .statements
+            .iter()
+            .map(|s| match s.action {
+                IntentAction::Cross { target, .. } => target,
+                IntentAction::Extend { .. } => usize::MAX,
+            })
+            .collect();
+        assert_eq!(targets, vec![0, 0, 2, 2]);
+        assert_eq!(c.statements[1].gauss_before, "U1+ O1+");
+        assert_eq!(c.statements[3].gauss_after, c.final_gauss_code);
+        let tails: Vec<f64> = c.statements.iter().map(|s| s.tail_after).collect();
+        assert!(tails.windows(2).all(|w| w[1] < w[0]), "{tails:?}");
         // 2 cross overs × 5 commands, 2 cross unders × 12, and a final create.
         assert_eq!(c.program.statements.len(), 35);
         // The compiled text is a valid parametric program.
