@@ -15,4 +15,5 @@ pub mod motion;
 pub mod robot;
 pub mod session;
 pub mod sim;
+pub mod tying;
 pub mod vision;

@@ -15,29 +15,31 @@ fn cell(seed: u64) -> ArmWorkcell {
 
 #[test]
 fn grasp_and_move_carry_the_rope_point_to_the_destination() {
-    let mut c = cell(1);
+    let (mut c, judge) = ArmWorkcell::connect_simulated_judged(&SimulatedOptions {
+        seed: 1,
+        ..SimulatedOptions::default()
+    })
+    .expect("simulated cell starts");
     let p = parse("create\ngrasp 0 .9\nmove 0 .5 .15 90 90 0 min-angle\n", "t").unwrap();
     let cmds: Vec<_> = p.commands().copied().collect();
     c.execute(&cmds[0]).unwrap();
     let before = c.frame().unwrap().graph.clone();
     assert_eq!(before.crossings.len(), 0);
     let g = c.execute_with(&cmds[1], Some(&cmds[2])).unwrap();
-    let world = c.world().unwrap();
-    let held = world.lock().unwrap().gripper.held.len();
+    let (held, _) = judge.true_gripper();
     assert!(held > 0, "the gripper closed on nothing");
     let m = c.execute(&cmds[2]).unwrap();
     let Some(knotwork::motion::Bound::Move(bm)) = m.bound else {
         panic!("a move")
     };
-    let w = world.lock().unwrap();
-    let tool = w.gripper_pose().position;
+    let (_, tool) = judge.true_gripper();
     assert!(
         (top(&tool) - bm.destination).norm() < 0.005,
         "tool at {tool:?}, destination {:?}",
         bm.destination
     );
     // The grasped rope point went with the hand.
-    let pts = w.centerline();
+    let pts = judge.true_centerline();
     let nearest = pts
         .iter()
         .map(|q| (top(q) - bm.destination).norm())

@@ -21,8 +21,9 @@ use serialport::SerialPort;
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
-/// Where images come from.
-pub enum Eyes {
+/// Where images come from. Private: the simulated world inside is the cell's truth, which
+/// nothing but the renderer, the simulated controller and a `TruthJudge` may read.
+enum Eyes {
     /// The simulated world, rendered by the simulated overhead camera (with depth).
     Simulated {
         world: Arc<Mutex<World>>,
@@ -44,6 +45,45 @@ pub struct SimulatedOptions {
     /// Lay the rope along this centreline (standing end first, table frame) instead of a random
     /// start; it is settled and its standing end pinned where it starts.
     pub start: Option<Vec<P3>>,
+    /// The reality gap: the physical world drawn around the preset and the nominal camera
+    /// (None: the world is exactly the preset and the camera exactly the nominal one).
+    pub gap: Option<crate::sim::PhysicalDraw>,
+}
+
+/// The simulated cell's truth, for judging a trial: the only handle on the simulated rope that
+/// leaves `connect_simulated_judged`. The tying planner is never given one.
+pub struct TruthJudge {
+    world: Arc<Mutex<World>>,
+}
+
+impl TruthJudge {
+    /// The knot graph of the simulated rope as it truly lies.
+    pub fn true_graph(&self) -> Option<crate::knot::KnotGraph> {
+        self.world.lock().ok()?.knot_graph().ok()
+    }
+
+    /// How many rope particles the simulated fingers hold, and where the gripper truly is.
+    pub fn true_gripper(&self) -> (usize, P3) {
+        self.world.lock().map_or((0, P3::origin()), |w| {
+            (w.gripper.held.len(), w.gripper_pose().position)
+        })
+    }
+
+    /// How often the simulated rope slipped from the fingers (pulled taut or jammed) and, of
+    /// those, how often it was jammed rope against rope.
+    pub fn true_slips(&self) -> (u64, u64) {
+        self.world
+            .lock()
+            .map_or((0, 0), |w| (w.stats.slips, w.stats.jams))
+    }
+
+    /// The simulated rope's centreline (standing end first, table frame).
+    pub fn true_centerline(&self) -> Vec<P3> {
+        self.world
+            .lock()
+            .map(|w| w.centerline())
+            .unwrap_or_default()
+    }
 }
 
 impl Default for SimulatedOptions {
@@ -55,6 +95,7 @@ impl Default for SimulatedOptions {
             render: RenderOptions::default(),
             baud: crate::robot::port::DEFAULT_BAUD,
             start: None,
+            gap: None,
         }
     }
 }
@@ -84,8 +125,38 @@ pub struct ArmWorkcell {
     /// Held point, arm state and plans of the commands previewed since the last execute, so a
     /// previewed move follows a previewed grasp (Preview runs nothing in between).
     preview_chain: Option<(Option<Held>, ArmState, Vec<ArmPlan>)>,
+    /// The cell's static set-up, as the planner may know it.
+    set_up: Option<crate::tying::CellDescription>,
     /// Keeps the simulated controller serving while the cell lives.
     _controller: Option<SimHandle<WorldCell>>,
+}
+
+/// Binds `command` to `graph` and plans it from `held_now` and `state`: what the cell runs, and
+/// what the tying planner predicts with (so both plan the same way). `next`, the following
+/// command when known, guides a grasp's wrist yaw.
+pub fn plan_on(
+    graph: &crate::knot::KnotGraph,
+    command: &Command,
+    next: Option<&Command>,
+    held_now: Option<Held>,
+    state: &ArmState,
+    arm: &PumaArm,
+    settings: &PlanSettings,
+) -> Result<(Bound, ArmPlan, ArmState), CellError> {
+    let bound = bind(command, graph, held_now.as_ref()).map_err(cell_err)?;
+    // For a grasp, look at the move that follows to pick the wrist yaw with room for it.
+    let upcoming = match (&bound, next) {
+        (Bound::Grasp(_), Some(n @ Command::Move { .. })) => {
+            let held = bound.held_after(held_now);
+            match bind(n, graph, held.as_ref()) {
+                Ok(Bound::Move(m)) => Some(m.rotation),
+                _ => None,
+            }
+        }
+        _ => None,
+    };
+    let (p, st) = plan(&bound, upcoming, state, arm, settings).map_err(cell_err)?;
+    Ok((bound, p, st))
 }
 
 fn cell_err(e: impl std::fmt::Display) -> CellError {
@@ -96,7 +167,23 @@ impl ArmWorkcell {
     /// The simulated cell: a random start state for the seed, the simulated controller on a
     /// pseudo-terminal, and the host's serial client opening that terminal like any port.
     pub fn connect_simulated(o: &SimulatedOptions) -> Result<ArmWorkcell, CellError> {
-        let spec = RopeSpec::preset(&o.rope).map_err(cell_err)?;
+        Ok(Self::connect_simulated_judged(o)?.0)
+    }
+
+    /// The simulated cell and, apart from it, the judge of its truth (for `trials`).
+    pub fn connect_simulated_judged(
+        o: &SimulatedOptions,
+    ) -> Result<(ArmWorkcell, TruthJudge), CellError> {
+        let nominal = RopeSpec::preset(&o.rope).map_err(cell_err)?;
+        let spec = match &o.gap {
+            Some(g) => g.apply_to(&nominal),
+            None => nominal.clone(),
+        };
+        // The camera that renders is the true one; vision and the planner keep the nominal.
+        let true_camera = match &o.gap {
+            Some(g) => g.camera(&o.camera),
+            None => o.camera.clone(),
+        };
         let start = StartOptions {
             camera: o.camera.clone(),
             ..StartOptions::default()
@@ -114,6 +201,11 @@ impl ArmWorkcell {
         // The gripper is where the arm's tool is at power-on, so the first motion starts there.
         world.gripper.pose = super::puma_model::gripper_pose(&cell_robot().fk(&QR));
         world.set_gripper_pose(world.gripper.pose);
+        let description = crate::tying::CellDescription {
+            clamp: world.anchor.map(P3::from),
+            table: world.table,
+            rope: nominal,
+        };
         let cell = WorldCell::new(world);
         let shared = cell.world.clone();
         let robot = cell_robot();
@@ -129,14 +221,22 @@ impl ArmWorkcell {
         })?;
         let port = open_serial(handle.device_path(), o.baud)
             .map_err(|e| CellError(format!("cannot open {}: {e}", handle.device_path())))?;
-        let renderer = Renderer::new(o.camera.clone(), o.render.clone());
-        let description = format!(
+        let mut render = o.render.clone();
+        if let Some(g) = &o.gap {
+            render.noise_sigma = g.image_noise_sigma;
+            render.seed = o.seed;
+        }
+        let renderer = Renderer::new(true_camera, render);
+        let line_description = format!(
             "simulated cell (seed {}, {}) on {} at {} baud",
             o.seed,
             o.rope,
             handle.device_path(),
             o.baud
         );
+        let judge = TruthJudge {
+            world: shared.clone(),
+        };
         let mut c = ArmWorkcell::new(
             port,
             robot,
@@ -145,11 +245,12 @@ impl ArmWorkcell {
                 renderer,
             },
             o.camera.clone(),
-            description,
+            line_description,
         );
+        c.set_up = Some(description);
         c._controller = Some(handle);
         c.client.sync().map_err(cell_err)?;
-        Ok(c)
+        Ok((c, judge))
     }
 
     /// A real arm on `port`, with images read from `image` (a file a camera keeps up to date),
@@ -205,16 +306,28 @@ impl ArmWorkcell {
             held: None,
             description,
             preview_chain: None,
+            set_up: None,
             _controller: None,
         }
     }
 
-    /// The simulated world, when this is the simulated cell (ground truth for tests and trials).
-    pub fn world(&self) -> Option<Arc<Mutex<World>>> {
-        match &self.eyes {
-            Eyes::Simulated { world, .. } => Some(world.clone()),
-            Eyes::ImageFile { .. } => None,
+    /// The cell's static set-up as the planner may know it: the clamp of the standing end, the
+    /// table, the rope as bought. A real cell without one gets the table under the camera and
+    /// the clamp off the image border at the standing-end hint, if given.
+    pub fn cell_description(&self, rope: &str) -> Result<crate::tying::CellDescription, CellError> {
+        if let Some(d) = &self.set_up {
+            return Ok(d.clone());
         }
+        let spec = RopeSpec::preset(rope).map_err(cell_err)?;
+        let clamp = self.standing_hint.map(|px| {
+            let on = self.calibration.to_table(px);
+            P3::new(on.x, on.y, spec.diameter / 2.0)
+        });
+        Ok(crate::tying::CellDescription {
+            clamp,
+            table: crate::sim::Table::for_camera(&self.camera, 0.4),
+            rope: spec,
+        })
     }
 
     pub fn camera(&self) -> &Camera {
@@ -263,11 +376,8 @@ impl ArmWorkcell {
         if self.standing_hint.is_some() {
             return self.standing_hint;
         }
-        let Eyes::Simulated { world, .. } = &self.eyes else {
-            return None;
-        };
-        let pin = world.lock().unwrap_or_else(|p| p.into_inner()).anchor?;
-        let px = self.camera.project(&crate::geometry::P3::from(pin))?;
+        let pin = self.set_up.as_ref()?.clamp?;
+        let px = self.camera.project(&pin)?;
         let (w, h) = (self.camera.width as f64, self.camera.height as f64);
         Some(crate::geometry::P2::new(
             px.x.clamp(0.0, w - 1.0),
@@ -320,20 +430,30 @@ impl ArmWorkcell {
             .frame
             .as_ref()
             .ok_or_else(|| CellError("no image of the rope yet: run `create` first".into()))?;
-        let bound = bind(command, &frame.graph, held_now.as_ref()).map_err(cell_err)?;
-        // For a grasp, look at the move that follows to pick the wrist yaw with room for it.
-        let upcoming = match (&bound, next) {
-            (Bound::Grasp(_), Some(n @ Command::Move { .. })) => {
-                let held = bound.held_after(held_now);
-                match bind(n, &frame.graph, held.as_ref()) {
-                    Ok(Bound::Move(m)) => Some(m.rotation),
-                    _ => None,
-                }
-            }
-            _ => None,
-        };
-        let (p, st) = plan(&bound, upcoming, state, &self.arm, &self.settings).map_err(cell_err)?;
-        Ok((bound, p, st))
+        plan_on(
+            &frame.graph,
+            command,
+            next,
+            held_now,
+            state,
+            &self.arm,
+            &self.settings,
+        )
+    }
+
+    /// The arm's state between commands (joints, pose, whether it holds the rope).
+    pub fn arm_state(&self) -> ArmState {
+        self.state
+    }
+
+    /// The arm model the planner solves with.
+    pub fn arm_model(&self) -> &PumaArm {
+        &self.arm
+    }
+
+    /// The planner's heights, limits and workspace.
+    pub fn plan_settings(&self) -> &PlanSettings {
+        &self.settings
     }
 
     /// Runs a command; `next` (the following command, when known) guides the grasp yaw.
@@ -444,12 +564,15 @@ impl ArmWorkcell {
         out
     }
 
-    /// Where the rope would lie after the plan, from a physics run on a copy of the world.
+    /// Where the rope would lie after the plan: a physics run on the planner's belief rope,
+    /// built from the latest image (never from the simulator's rope: a preview on a real cell
+    /// must show what the same code would show there).
     fn ghost(&self, plans: &[ArmPlan]) -> Option<Vec<P2>> {
-        let Eyes::Simulated { world, .. } = &self.eyes else {
-            return None;
-        };
-        let mut w = world.lock().unwrap_or_else(|e| e.into_inner()).clone();
+        let frame = self.frame.as_ref()?;
+        let description = self.cell_description("nylon-6mm").ok()?;
+        let mut w = crate::tying::belief_world(&frame.graph, &description).ok()?;
+        w.gripper.pose = super::puma_model::gripper_pose(&self.arm.robot.fk(&self.state.joints));
+        w.set_gripper_pose(w.gripper.pose);
         let mut q = self.state.joints;
         for op in plans.iter().flat_map(|p| &p.ops) {
             match op {

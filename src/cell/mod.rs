@@ -11,7 +11,7 @@ pub mod puma_model;
 pub mod runner;
 pub mod world_cell;
 
-pub use arm::{ArmWorkcell, Eyes, SimulatedOptions};
+pub use arm::{ArmWorkcell, SimulatedOptions, TruthJudge};
 
 use crate::camera::Camera;
 use crate::geometry::P2;

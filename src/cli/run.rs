@@ -53,6 +53,21 @@ pub struct RunArgs {
     /// With --dry-run: where to write the drawing.
     #[arg(long, requires = "dry_run")]
     pub overlay: Option<PathBuf>,
+    /// Run a `.seg` program's compiled commands open-loop (pass 2's fixed commands) instead of
+    /// interpreting it statement by statement against what the camera sees.
+    #[arg(long)]
+    pub open_loop: bool,
+    /// Skip the closed-loop run's preparation (drawing the free end into the working area).
+    #[arg(long)]
+    pub no_prepare: bool,
+    /// Draw the simulated cell's physical world around the preset for the seed, as `trials`
+    /// does (the reality gap), to replay one trial.
+    #[arg(long, conflicts_with = "port")]
+    pub reality_gap: bool,
+    /// Print the closed-loop run's record (each statement's intended and observed codes,
+    /// attempts, recoveries, failure) as JSON.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Loads a program file; `.seg` files are compiled. Returns the program and, for `.seg`, the
@@ -107,6 +122,9 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
                 seed: a.seed,
                 rope: a.rope.clone(),
                 start,
+                gap: a
+                    .reality_gap
+                    .then(|| crate::sim::PhysicalDraw::draw(a.seed)),
                 ..SimulatedOptions::default()
             })
         }
@@ -151,8 +169,29 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         ),
         None => None,
     };
+    let closed_loop = a.program.extension().is_some_and(|e| e == "seg") && !a.open_loop;
     let result = if a.dry_run {
         dry_run(&mut cell, &program, a.overlay.as_deref())
+    } else if closed_loop {
+        let text = std::fs::read_to_string(&a.program)
+            .map_err(|e| CliError::io(format!("{}: {e}", a.program.display())))?;
+        let compiled = compile_text(&text, &a.program.display().to_string())
+            .map_err(|d| CliError::rejected(d.to_string()))?;
+        let description = cell
+            .cell_description(&a.rope)
+            .map_err(|e| CliError::io(e.to_string()))?;
+        let options = crate::tying::TieOptions {
+            prepare: !a.no_prepare,
+            ..Default::default()
+        };
+        tie_all(
+            &mut cell,
+            &compiled,
+            description,
+            &options,
+            session.as_mut(),
+            a.json,
+        )
     } else {
         run_all(&mut cell, &program, session.as_mut())
     };
@@ -184,6 +223,110 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// Interprets a segment-level program closed-loop, printing each look, command and attempt
+/// (or the whole record as JSON) and recording them in the session; returns the final code.
+fn tie_all(
+    cell: &mut ArmWorkcell,
+    compiled: &crate::lang::segment_compile::Compiled,
+    description: crate::tying::CellDescription,
+    options: &crate::tying::TieOptions,
+    mut session: Option<&mut Session>,
+    json: bool,
+) -> Result<Option<String>, CliError> {
+    use crate::tying::TieEvent;
+    let mut index = 0;
+    let mut started = now();
+    let outcome = crate::tying::tie(cell, compiled, description, options, |ev| {
+        let (text, result, line) = match &ev {
+            TieEvent::Look { line, result } => ("create".to_string(), *result, *line),
+            TieEvent::Command {
+                line,
+                command,
+                result,
+            } => (command.to_string(), *result, *line),
+            TieEvent::Attempt { line, attempt } => {
+                if !json {
+                    println!(
+                        "line {line}: {}: {} ({} of {} candidates predicted to work); intended {:?}, predicted {:?}, seen {:?}: {}",
+                        attempt.phase,
+                        attempt.choice,
+                        attempt.predicted_ok,
+                        attempt.candidates,
+                        compiled
+                            .statements
+                            .iter()
+                            .find(|s| s.line == *line)
+                            .map_or("", |s| s.gauss_after.as_str()),
+                        attempt.predicted_code.as_deref().unwrap_or("?"),
+                        attempt.observed_code.as_deref().unwrap_or("?"),
+                        attempt.outcome
+                    );
+                }
+                return;
+            }
+        };
+        index += 1;
+        if let Some(s) = session.as_deref_mut() {
+            let ex = result.as_ref().ok();
+            let frame = ex
+                .and_then(|e| e.frame.as_ref())
+                .and_then(|f| s.add_frame(&f.image).ok());
+            let gauss_code = ex
+                .and_then(|e| e.frame.as_ref())
+                .map(|f| f.graph.gauss_code());
+            let _ = s.record(CommandRecord {
+                index,
+                text: format!("{text}  # line {line}"),
+                clicks: vec![],
+                started,
+                finished: now(),
+                outcome: match result {
+                    Ok(_) => "ok".to_string(),
+                    Err(e) => format!("error: {e}"),
+                },
+                preview: false,
+                frame,
+                gauss_code,
+                transcript: ex.map(|e| e.transcript.clone()).unwrap_or_default(),
+            });
+        }
+        started = now();
+    });
+    if json {
+        super::print_json(&serde_json::to_value(&outcome).unwrap_or_default());
+    } else {
+        for st in &outcome.statements {
+            println!(
+                "line {}: {}: intended {:?}, seen {:?}{}",
+                st.line,
+                st.text,
+                st.intended_code,
+                st.observed_code.as_deref().unwrap_or("?"),
+                if st.recoveries > 0 {
+                    format!(", {} recover(ies)", st.recoveries)
+                } else {
+                    String::new()
+                }
+            );
+        }
+    }
+    if let Some((line, f)) = &outcome.failure {
+        return Err(CliError::rejected(format!(
+            "line {line}: {f}; the run stopped there (intended {:?}, seen {:?})",
+            outcome
+                .statements
+                .last()
+                .map_or("", |s| s.intended_code.as_str()),
+            outcome
+                .statements
+                .last()
+                .and_then(|s| s.observed_code.as_deref())
+                .unwrap_or("?")
+        )));
+    }
+    Ok(outcome.final_code)
 }
 
 /// Runs every command with progress on stdout; returns the final Gauss code.

@@ -8,6 +8,9 @@
 use super::{CliError, print_json};
 use crate::cell::runner::run_program;
 use crate::cell::{ArmWorkcell, SimulatedOptions};
+use crate::lang::parametric::Program;
+use crate::lang::segment_compile::Compiled;
+use crate::tying::{TieOptions, tie};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
@@ -24,12 +27,26 @@ pub struct TrialsArgs {
     /// Rope presets, comma-separated (default: the paper's two nylon ropes).
     #[arg(long, value_delimiter = ',', default_value = "nylon-6mm,nylon-12mm")]
     pub ropes: Vec<String>,
+    /// Lay the rope along this rope file's centreline instead of a random start (every seed
+    /// then differs only in its physical draw).
+    #[arg(long)]
+    pub start: Option<PathBuf>,
     /// The signed Gauss code that counts as success (default: a `.seg` program's intended one).
     #[arg(long, conflicts_with = "expect_knot")]
     pub expect_code: Option<String>,
     /// Count a run as a success when the rope, closed over, is this knot (e.g. `4_1`, `3_1*`).
     #[arg(long)]
     pub expect_knot: Option<String>,
+    /// Turn the reality gap off: the world exactly the preset, the camera exactly nominal.
+    #[arg(long)]
+    pub no_gap: bool,
+    /// Run a `.seg` program's compiled commands open-loop (pass 2's fixed commands), as
+    /// before the interpreter, for comparison.
+    #[arg(long)]
+    pub open_loop: bool,
+    /// Skip the preparation step of a closed-loop run.
+    #[arg(long)]
+    pub no_prepare: bool,
     /// Print JSON.
     #[arg(long)]
     pub json: bool,
@@ -43,8 +60,21 @@ struct Tally {
     failures: BTreeMap<String, usize>,
 }
 
+/// What one trial did, in the terms of the tally.
+struct TrialResult {
+    /// The run stopped on an error: (source line, kind, words).
+    failure: Option<(usize, String, String)>,
+    seen: Option<String>,
+    statements: serde_json::Value,
+}
+
+enum Loaded {
+    Parametric(Program),
+    Segment(Compiled),
+}
+
 pub fn run(a: TrialsArgs) -> Result<(), CliError> {
-    let (program, intended) = super::run::load_any_program(&a.program)?;
+    let (loaded, intended) = load(&a.program)?;
     let expect = match &a.expect_knot {
         Some(k) => format!("knot {k}"),
         None => a.expect_code.clone().or(intended).ok_or_else(|| {
@@ -56,62 +86,87 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
     for r in &a.ropes {
         crate::sim::RopeSpec::preset(r).map_err(|e| CliError::rejected(e.to_string()))?;
     }
+    let start = match &a.start {
+        Some(p) => Some(
+            crate::knot::load_rope_file(p)
+                .map_err(|e| CliError::io(e.to_string()))?
+                .centerline,
+        ),
+        None => None,
+    };
     let mut tallies: BTreeMap<String, Tally> = BTreeMap::new();
     let mut rows = Vec::new();
     for rope in &a.ropes {
         for seed in a.first_seed..a.first_seed + a.seeds {
             let t = tallies.entry(rope.clone()).or_default();
             t.runs += 1;
-            let mut cell = ArmWorkcell::connect_simulated(&SimulatedOptions {
+            let wall = std::time::Instant::now();
+            let gap = (!a.no_gap).then(|| crate::sim::PhysicalDraw::draw(seed));
+            let (mut cell, judge) = ArmWorkcell::connect_simulated_judged(&SimulatedOptions {
                 seed,
                 rope: rope.clone(),
+                start: start.clone(),
+                gap: gap.clone(),
                 ..SimulatedOptions::default()
             })
             .map_err(|e| CliError::io(e.to_string()))?;
-            let outcome = run_program(&mut cell, &program, |_| {});
-            let true_graph = cell
-                .world()
-                .and_then(|w| w.lock().ok().and_then(|w| w.knot_graph().ok()));
+            let r = run_one(&mut cell, &loaded, rope, &a)?;
+            let true_graph = judge.true_graph();
+            let (slips, jams) = judge.true_slips();
             let truth = true_graph.as_ref().map(|g| g.gauss_code());
             let knot = true_graph
                 .as_ref()
                 .map(|g| crate::knot::identify(g, crate::knot::Closure::Over).name);
-            let tied = match &a.expect_knot {
-                Some(k) => knot.as_deref() == Some(k.as_str()),
-                None => truth.as_deref() == Some(expect.as_str()),
-            };
-            let seen = outcome.final_gauss_code.clone();
-            let agreed = seen.is_some() && seen == truth;
+            let tied = judged_tied(
+                r.failure.is_some(),
+                &a.expect_knot,
+                &expect,
+                truth.as_deref(),
+                knot.as_deref(),
+            );
+            let agreed = r.seen.is_some() && r.seen == truth;
             t.tied += usize::from(tied);
             t.vision_agreed += usize::from(agreed);
-            let why = match &outcome.failure {
-                Some((_, _, e)) => {
-                    *t.failures
-                        .entry(failure_kind(&e.0).to_string())
-                        .or_default() += 1;
-                    Some(e.0.clone())
-                }
-                None if !tied => {
-                    *t.failures.entry("tied something else".into()).or_default() += 1;
-                    None
-                }
-                None => None,
-            };
-            if !a.json {
-                println!(
-                    "{rope} seed {seed}: {} (rope {} = {}, vision {}){}",
+            match &r.failure {
+                Some((_, kind, _)) => *t.failures.entry(kind.clone()).or_default() += 1,
+                None if !tied => *t.failures.entry("tied something else".into()).or_default() += 1,
+                None => {}
+            }
+            let wall_s = wall.elapsed().as_secs_f64();
+            {
+                let line = format!(
+                    "{rope} seed {seed}: {} (rope {} = {}, vision {}){} [{wall_s:.0} s]",
                     if tied { "tied" } else { "not tied" },
                     knot.as_deref().unwrap_or("?"),
                     truth
                         .as_deref()
                         .map_or("?", |c| if c.is_empty() { "-" } else { c }),
-                    seen.as_deref()
+                    r.seen
+                        .as_deref()
                         .map_or("?", |c| if c.is_empty() { "-" } else { c }),
-                    why.as_ref().map(|w| format!(": {w}")).unwrap_or_default()
+                    r.failure
+                        .as_ref()
+                        .map(|(line, _, w)| format!(": line {line}: {w}"))
+                        .unwrap_or_default()
                 );
+                // With --json the table goes to stdout at the end; progress to stderr.
+                if a.json {
+                    eprintln!("{line}");
+                } else {
+                    println!("{line}");
+                }
             }
-            let why_kind = why.as_deref().map(failure_kind);
-            rows.push(serde_json::json!({"rope": rope, "seed": seed, "tied": tied, "knot": knot, "true_gauss_code": truth, "seen_gauss_code": seen, "failure": why, "failure_kind": why_kind}));
+            rows.push(serde_json::json!({
+                "rope": rope, "seed": seed, "tied": tied, "knot": knot,
+                "true_gauss_code": truth, "seen_gauss_code": r.seen,
+                "failure": r.failure.as_ref().map(|f| &f.2),
+                "failure_kind": r.failure.as_ref().map(|f| &f.1),
+                "failure_line": r.failure.as_ref().map(|f| f.0),
+                "statements": r.statements,
+                "physical_draw": gap,
+                "slips": slips, "jams": jams,
+                "wall_s": wall_s,
+            }));
         }
     }
     let summary: Vec<_> = tallies
@@ -126,9 +181,12 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
         })
         .collect();
     if a.json {
-        print_json(
-            &serde_json::json!({"program": a.program.display().to_string(), "expect": expect, "trials": rows, "summary": summary}),
-        );
+        print_json(&serde_json::json!({
+            "program": a.program.display().to_string(), "expect": expect,
+            "closed_loop": matches!(loaded, Loaded::Segment(_)) && !a.open_loop,
+            "reality_gap": !a.no_gap,
+            "trials": rows, "summary": summary,
+        }));
     } else {
         println!("intended: {expect}");
         for (rope, t) in &tallies {
@@ -144,6 +202,80 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+fn load(path: &std::path::Path) -> Result<(Loaded, Option<String>), CliError> {
+    if path.extension().is_some_and(|e| e == "seg") {
+        let text = std::fs::read_to_string(path).map_err(|e| {
+            CliError::io(format!("{}: cannot read the program: {e}", path.display()))
+        })?;
+        let c = crate::lang::segment_compile::compile_text(&text, &path.display().to_string())
+            .map_err(|d| CliError::rejected(d.to_string()))?;
+        let intended = c.final_gauss_code.clone();
+        Ok((Loaded::Segment(c), Some(intended)))
+    } else {
+        let (p, i) = super::run::load_any_program(path)?;
+        Ok((Loaded::Parametric(p), i))
+    }
+}
+
+fn run_one(
+    cell: &mut ArmWorkcell,
+    loaded: &Loaded,
+    rope: &str,
+    a: &TrialsArgs,
+) -> Result<TrialResult, CliError> {
+    match loaded {
+        Loaded::Segment(c) if !a.open_loop => {
+            let description = cell
+                .cell_description(rope)
+                .map_err(|e| CliError::io(e.to_string()))?;
+            let options = TieOptions {
+                prepare: !a.no_prepare,
+                ..TieOptions::default()
+            };
+            let out = tie(cell, c, description, &options, |_| {});
+            Ok(TrialResult {
+                failure: out
+                    .failure
+                    .as_ref()
+                    .map(|(line, f)| (*line, f.kind().to_string(), f.to_string())),
+                seen: out.final_code.clone(),
+                statements: serde_json::to_value(&out.statements).unwrap_or_default(),
+            })
+        }
+        Loaded::Segment(c) => Ok(parametric(cell, &c.program)),
+        Loaded::Parametric(p) => Ok(parametric(cell, p)),
+    }
+}
+
+fn parametric(cell: &mut ArmWorkcell, program: &Program) -> TrialResult {
+    let outcome = run_program(cell, program, |_| {});
+    TrialResult {
+        failure: outcome
+            .failure
+            .as_ref()
+            .map(|(_, line, e)| (*line, failure_kind(&e.0).to_string(), e.0.clone())),
+        seen: outcome.final_gauss_code,
+        statements: serde_json::Value::Null,
+    }
+}
+
+/// Whether a trial tied: the simulated rope is the expected knot (or has the expected code),
+/// and the run did not stop on an error — a run that stopped is never a success, however the
+/// rope happens to lie.
+fn judged_tied(
+    stopped: bool,
+    expect_knot: &Option<String>,
+    expect_code: &str,
+    truth: Option<&str>,
+    knot: Option<&str>,
+) -> bool {
+    !stopped
+        && match expect_knot {
+            Some(k) => knot == Some(k.as_str()),
+            None => truth == Some(expect_code),
+        }
 }
 
 /// A failure's kind, for the tally: what went wrong, not where.
@@ -168,7 +300,24 @@ fn failure_kind(message: &str) -> &'static str {
 
 #[cfg(test)]
 mod tests {
-    use super::failure_kind;
+    use super::{failure_kind, judged_tied};
+
+    #[test]
+    fn a_run_that_stopped_is_never_tied_however_the_rope_lies() {
+        let code = "U1+ O1+";
+        assert!(judged_tied(false, &None, code, Some(code), Some("unknot")));
+        assert!(!judged_tied(true, &None, code, Some(code), Some("unknot")));
+        assert!(!judged_tied(
+            false,
+            &None,
+            code,
+            Some("U1- O1-"),
+            Some("unknot")
+        ));
+        let knot = Some("4_1".to_string());
+        assert!(judged_tied(false, &knot, "", None, Some("4_1")));
+        assert!(!judged_tied(true, &knot, "", None, Some("4_1")));
+    }
 
     #[test]
     fn failure_kinds_name_the_cause() {

@@ -22,12 +22,14 @@
 
 pub mod bench;
 pub mod contact;
+pub mod gap;
 pub mod gripper;
 pub mod presets;
 pub mod render;
 pub mod rope;
 pub mod world;
 
+pub use gap::PhysicalDraw;
 pub use gripper::{Gripper, GripperPose};
 pub use presets::{PRESET_NAMES, RopeSpec};
 pub use render::{Frame, RenderOptions, Renderer};

@@ -1,0 +1,1089 @@
+//! Interpretive execution of a segment-level program (paper §6, and the error detection §7
+//! proposes): statement by statement, look, check that the rope is as the statements so far
+//! intend, realise the next phase by predicting candidates on the belief rope, run the best,
+//! look again and compare the signed Gauss code with the intended one; recover when it differs.
+
+use super::belief::{CellDescription, belief_world};
+use super::predict::{PlannerModel, Prediction, predict, tip};
+use super::realise::{Candidate, PhaseKind, candidates, cross_phases, in_reach};
+use crate::cell::{ArmWorkcell, CellError, Workcell};
+use crate::geometry::top;
+use crate::knot::KnotGraph;
+use crate::lang::parametric::Command;
+use crate::lang::segment_compile::{Compiled, IntentAction};
+use serde::Serialize;
+
+/// Bounds and switches of a run.
+#[derive(Clone, Debug)]
+pub struct TieOptions {
+    /// Draw the free end into the working area before the first statement.
+    pub prepare: bool,
+    /// Tries of one phase before the statement is given up.
+    pub tries_per_phase: usize,
+    /// Restarts of a statement (after its crossing came undone) before giving up.
+    pub restarts_per_statement: usize,
+    /// Recoveries (retries and restarts) in the whole program.
+    pub recoveries_per_program: usize,
+    /// Threads predicting candidates (default: every core).
+    pub threads: usize,
+}
+
+impl Default for TieOptions {
+    fn default() -> Self {
+        TieOptions {
+            prepare: true,
+            tries_per_phase: 3,
+            restarts_per_statement: 1,
+            recoveries_per_program: 8,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+        }
+    }
+}
+
+/// What went wrong, as the comparison of intended and observed codes tells it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum TieFailure {
+    /// No candidate was predicted to do the phase (or none could be planned).
+    NoRealisation { why: String },
+    /// The rope looks as before: the crossing was not made.
+    CrossingNotMade,
+    /// As many crossings as intended, but not the intended code (wrong way, layer or place).
+    MadeOtherWay,
+    /// More crossings than intended.
+    ExtraCrossing,
+    /// Fewer crossings than before the statement: an earlier crossing was pulled out.
+    CrossingPulledOut,
+    /// Vision could not trace the image, or disagreed with itself on a second look.
+    VisionUnsure { why: String },
+    /// The arm or the line refused (reach, limits, the workspace, a controller error).
+    Cell { why: String },
+}
+
+impl TieFailure {
+    /// A short name for tallies.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            TieFailure::NoRealisation { .. } => "no realisation predicted to work",
+            TieFailure::CrossingNotMade => "crossing not made",
+            TieFailure::MadeOtherWay => "crossing made the wrong way or place",
+            TieFailure::ExtraCrossing => "an extra crossing",
+            TieFailure::CrossingPulledOut => "an earlier crossing pulled out",
+            TieFailure::VisionUnsure { .. } => "vision unsure",
+            TieFailure::Cell { .. } => "arm or line refused",
+        }
+    }
+
+    /// Classifies an observed code against the codes before and intended after a phase.
+    pub fn classify(before: &str, intended: &str, observed: &str) -> TieFailure {
+        let count = |c: &str| c.split_whitespace().count();
+        if observed == before {
+            TieFailure::CrossingNotMade
+        } else if count(observed) < count(before) {
+            TieFailure::CrossingPulledOut
+        } else if count(observed) > count(intended) {
+            TieFailure::ExtraCrossing
+        } else {
+            TieFailure::MadeOtherWay
+        }
+    }
+}
+
+impl std::fmt::Display for TieFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TieFailure::NoRealisation { why } => {
+                write!(f, "no realisation predicted to work: {why}")
+            }
+            TieFailure::VisionUnsure { why } => write!(f, "vision unsure: {why}"),
+            TieFailure::Cell { why } => write!(f, "the arm or line refused: {why}"),
+            other => f.write_str(other.kind()),
+        }
+    }
+}
+
+/// One executed attempt at a phase.
+#[derive(Clone, Debug, Serialize)]
+pub struct Attempt {
+    pub phase: String,
+    pub choice: String,
+    pub commands: Vec<String>,
+    pub candidates: usize,
+    pub predicted_ok: usize,
+    pub predicted_code: Option<String>,
+    pub observed_code: Option<String>,
+    pub outcome: String,
+}
+
+/// One statement's record.
+#[derive(Clone, Debug, Serialize)]
+pub struct StatementReport {
+    /// 0 for the preparation, then the statement's source line.
+    pub line: usize,
+    pub text: String,
+    pub intended_code: String,
+    pub observed_code: Option<String>,
+    pub attempts: Vec<Attempt>,
+    pub recoveries: usize,
+}
+
+/// How a run went.
+#[derive(Clone, Debug, Serialize)]
+pub struct TieOutcome {
+    pub statements: Vec<StatementReport>,
+    /// The failure that ended the run, with the source line of its statement (0: preparation).
+    pub failure: Option<(usize, TieFailure)>,
+    /// The code vision saw at the end (None when the run stopped on an error).
+    pub final_code: Option<String>,
+    pub intended_code: String,
+}
+
+impl TieOutcome {
+    /// Whether the run ran to the end and saw the intended code.
+    pub fn seen_tied(&self) -> bool {
+        self.failure.is_none() && self.final_code.as_deref() == Some(self.intended_code.as_str())
+    }
+}
+
+/// A progress event, for printing and session records.
+pub enum TieEvent<'a> {
+    /// A look at the rope.
+    Look {
+        line: usize,
+        result: &'a Result<crate::cell::Executed, CellError>,
+    },
+    /// A parametric command run for statement `line`.
+    Command {
+        line: usize,
+        command: &'a Command,
+        result: &'a Result<crate::cell::Executed, CellError>,
+    },
+    /// An attempt finished.
+    Attempt { line: usize, attempt: &'a Attempt },
+}
+
+/// The model the planner predicts with, from the cell's set-up (never its rope).
+pub fn planner_model(cell: &ArmWorkcell, description: CellDescription) -> PlannerModel {
+    PlannerModel {
+        arm: cell.arm_model().clone(),
+        settings: *cell.plan_settings(),
+        cell: description,
+    }
+}
+
+struct Scored {
+    candidate: Candidate,
+    prediction: Option<Prediction>,
+    /// Why the candidate could not be planned, when it could not.
+    unplannable: Option<String>,
+    score: Option<f64>,
+}
+
+/// A cross under's end lying at least this far past its new crossing needs no pull (m).
+const PULL_UNLESS_M: f64 = 0.04;
+
+/// The end is drawn on only where the rope beyond its crossing is short of this part of what
+/// the statements still to come need.
+const LENGTHEN_UNLESS: f64 = 0.8;
+
+/// The model with a candidate's carry height.
+fn with_carry(model: &PlannerModel, c: &Candidate) -> PlannerModel {
+    let mut m = model.clone();
+    if let Some(h) = c.carry_height {
+        m.settings.carry_height = h;
+    }
+    m
+}
+
+/// Runs a candidate's commands on the cell, at its carry height; reports each command.
+fn execute_candidate(
+    cell: &mut ArmWorkcell,
+    c: &Candidate,
+    line: usize,
+    report: &mut impl FnMut(TieEvent<'_>),
+) -> Result<(), CellError> {
+    let default = cell.plan_settings().carry_height;
+    if let Some(h) = c.carry_height {
+        cell.plan_settings_mut().carry_height = h;
+    }
+    let cmds = &c.commands;
+    let mut result = Ok(());
+    for (k, cmd) in cmds.iter().enumerate() {
+        let r = cell.execute_with(cmd, cmds.get(k + 1));
+        report(TieEvent::Command {
+            line,
+            command: cmd,
+            result: &r,
+        });
+        if let Err(e) = r {
+            result = Err(e);
+            break;
+        }
+    }
+    cell.plan_settings_mut().carry_height = default;
+    result
+}
+
+/// The phase's intended code and the code it starts from.
+fn phase_codes<'a>(kind: &PhaseKind, before: &'a str, after: &'a str) -> (&'a str, &'a str) {
+    match kind {
+        PhaseKind::Prepare | PhaseKind::UnderApproach { .. } | PhaseKind::Extend { .. } => {
+            (before, before)
+        }
+        PhaseKind::CrossOver { .. } | PhaseKind::UnderLift { .. } => (before, after),
+        PhaseKind::UnderPull { .. } | PhaseKind::Lengthen { .. } => (after, after),
+    }
+}
+
+/// How good a predicted outcome is; None where it is not the phase's intended code.
+fn score(
+    kind: &PhaseKind,
+    target: &str,
+    tail_needed: f64,
+    observed: &KnotGraph,
+    c: &Candidate,
+    p: &Prediction,
+) -> Option<f64> {
+    let g = p.graph.as_ref()?;
+    if g.gauss_code() != target {
+        return None;
+    }
+    let t = tip(g);
+    let mut s = 1.0;
+    // The hand let go (pulled taut, or jammed rope into rope): the outcome then rests on
+    // where it happened to let go.
+    if p.world.stats.slips > 0 {
+        s -= 0.6;
+    }
+    // Rope pressed into rope near the point where the simulated hand lets go is a risk.
+    let d = p.world.diameter();
+    s -= 20.0 * (p.world.stats.max_penetration / d - 0.02).max(0.0);
+    if !in_reach(&t) {
+        s -= 0.5;
+    }
+    if let Some(goal) = c.tip_goal {
+        s -= 3.0 * ((t - goal).norm() - 0.02).max(0.0);
+    }
+    // An end laid beside a segment to be lifted over it is better well away from crossings:
+    // lifting the segment there drags the crossing with it.
+    if matches!(kind, PhaseKind::UnderApproach { .. }) {
+        let near = g
+            .crossings
+            .iter()
+            .map(|c| (c.at - t).norm())
+            .fold(0.08f64, f64::min);
+        s += 5.0 * near;
+    }
+    // Rope left beyond the last crossing for what is still to come (pass 1 knows how much).
+    if !g.crossings.is_empty() {
+        let last = g.segments.last().map_or(0.0, |s| s.length());
+        let needed = tail_needed * g.centerline.length();
+        s -= 3.0 * (needed - last).max(0.0);
+        s += 0.5 * last.min(0.15);
+    }
+    // Crossings apart from each other, and the free end apart from the strands it did not cross.
+    let sep = g
+        .crossings
+        .iter()
+        .enumerate()
+        .flat_map(|(i, a)| {
+            g.crossings[i + 1..]
+                .iter()
+                .map(move |b| (a.at - b.at).norm())
+        })
+        .fold(0.06f64, f64::min);
+    s += 4.0 * sep;
+    // Disturb what is already tied as little as possible.
+    let n = observed.centerline.len().min(g.centerline.len());
+    if n > 2 && !matches!(kind, PhaseKind::Prepare) {
+        let keep = observed
+            .segments
+            .iter()
+            .rev()
+            .nth(1)
+            .map_or(0.0, |s| s.start_arc_length + s.length());
+        let mut moved = 0.0;
+        let mut k = 0;
+        for (a, pt) in observed
+            .centerline
+            .points()
+            .iter()
+            .zip(observed.centerline.cumulative())
+        {
+            if *pt > keep {
+                break;
+            }
+            if let Some((q, _)) = g.centerline.nearest_top(&top(a)) {
+                moved += (top(&q.point) - top(a)).norm();
+                k += 1;
+            }
+        }
+        if k > 0 {
+            s -= 2.0 * moved / k as f64;
+        }
+    }
+    // Loops kept open, so later statements can pass the end through them: each crossing's
+    // loop (the rope between its two passages) scored by its roundness, 4πA/P².
+    let roundness = loop_roundness(g);
+    s += 0.6 * (roundness / 0.4).min(1.0);
+    if matches!(kind, PhaseKind::Prepare) {
+        // Prefer the rope drawn out (its end far from where it enters) and lying where the
+        // arm works.
+        let reach = (t - top(&g.standing_end())).norm();
+        s += 0.5 * reach.min(0.6);
+        let pts = g.centerline.points();
+        let inside = pts.iter().filter(|p| in_reach(&top(p))).count();
+        s += inside as f64 / pts.len().max(1) as f64;
+    }
+    Some(s)
+}
+
+/// The least round of the rope's loops (4πA/P² of the rope between a crossing's two passages,
+/// closed at the crossing; 1 for a circle, near 0 for a loop pulled flat); 1 with no crossing.
+fn loop_roundness(g: &KnotGraph) -> f64 {
+    let line = &g.centerline;
+    g.crossings
+        .iter()
+        .map(|c| {
+            let (a, b) = (
+                c.over_arc_length.min(c.under_arc_length),
+                c.over_arc_length.max(c.under_arc_length),
+            );
+            let pts: Vec<_> = line.slice(a, b).points().iter().map(top).collect();
+            if pts.len() < 3 {
+                return 0.0;
+            }
+            let mut area = 0.0;
+            let mut perimeter = 0.0;
+            for i in 0..pts.len() {
+                let (p, q) = (pts[i], pts[(i + 1) % pts.len()]);
+                area += p.x * q.y - q.x * p.y;
+                perimeter += (q - p).norm();
+            }
+            let area = area.abs() / 2.0;
+            4.0 * std::f64::consts::PI * area / (perimeter * perimeter).max(1e-12)
+        })
+        .fold(1.0, f64::min)
+}
+
+/// Predicts every candidate (in parallel) and sorts them best first.
+#[allow(clippy::too_many_arguments)]
+fn rank(
+    model: &PlannerModel,
+    kind: &PhaseKind,
+    target: &str,
+    tail_needed: f64,
+    observed: &KnotGraph,
+    cell: &ArmWorkcell,
+    threads: usize,
+) -> Result<Vec<Scored>, String> {
+    rank_these(
+        model,
+        kind,
+        target,
+        tail_needed,
+        observed,
+        cell,
+        threads,
+        candidates(kind, observed),
+    )
+}
+
+/// Belief ropes the best candidates are checked on besides the nominal one: the planner does
+/// not know today's friction and stiffness, so a realisation that works only for the preset's
+/// is less likely to work on the rope.
+const ROBUST_VARIANTS: [(f64, f64); 2] = [(0.75, 2.0), (1.3, 0.5)];
+/// How many of the best candidates are checked on the variants.
+const ROBUST_CHECKED: usize = 6;
+
+#[allow(clippy::too_many_arguments)]
+fn rank_these(
+    model: &PlannerModel,
+    kind: &PhaseKind,
+    target: &str,
+    tail_needed: f64,
+    observed: &KnotGraph,
+    cell: &ArmWorkcell,
+    threads: usize,
+    cands: Vec<Candidate>,
+) -> Result<Vec<Scored>, String> {
+    let belief = belief_world(observed, &model.cell).map_err(|e| e.to_string())?;
+    let state = cell.arm_state();
+    let cands: Vec<Candidate> = cands;
+    if cands.is_empty() {
+        return Err(format!(
+            "no candidate for `{}` on this rope",
+            kind.describe()
+        ));
+    }
+    let threads = threads.max(1).min(cands.len());
+    let chunk = cands.len().div_ceil(threads);
+    let mut scored: Vec<Scored> = std::thread::scope(|sc| {
+        let handles: Vec<_> = cands
+            .chunks(chunk)
+            .map(|part| {
+                let belief = &belief;
+                sc.spawn(move || {
+                    part.iter()
+                        .map(|c| {
+                            let r = predict(
+                                &with_carry(model, c),
+                                belief,
+                                observed,
+                                &state,
+                                &c.commands,
+                            );
+                            let (p, unplannable) = match r {
+                                Ok(p) => (Some(p), None),
+                                Err(e) => (None, Some(e.to_string())),
+                            };
+                            let s = p
+                                .as_ref()
+                                .and_then(|p| score(kind, target, tail_needed, observed, c, p));
+                            Scored {
+                                candidate: c.clone(),
+                                prediction: p,
+                                unplannable,
+                                score: s,
+                            }
+                        })
+                        .collect::<Vec<_>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    });
+    scored.sort_by(|a, b| {
+        b.score
+            .unwrap_or(f64::NEG_INFINITY)
+            .total_cmp(&a.score.unwrap_or(f64::NEG_INFINITY))
+    });
+    // The best few, predicted again on ropes grippier and stiffer, or slipperier and softer,
+    // than the preset: each variant that fails costs a candidate more than any margin.
+    let checked = scored
+        .iter()
+        .take(ROBUST_CHECKED)
+        .filter(|s| s.score.is_some())
+        .count();
+    if checked > 1 {
+        let variants: Vec<_> = ROBUST_VARIANTS
+            .iter()
+            .filter_map(|(mu, ei)| {
+                let mut m = model.clone();
+                m.cell.rope.friction_table *= mu;
+                m.cell.rope.friction_self *= mu;
+                m.cell.rope.bending_stiffness *= ei;
+                belief_world(observed, &m.cell).ok().map(|b| (m, b))
+            })
+            .collect();
+        let jobs: Vec<(usize, usize)> = (0..checked)
+            .flat_map(|i| (0..variants.len()).map(move |v| (i, v)))
+            .collect();
+        let chunk = jobs.len().div_ceil(threads.max(1)).max(1);
+        let fails: Vec<(usize, bool)> = std::thread::scope(|sc| {
+            let handles: Vec<_> = jobs
+                .chunks(chunk)
+                .map(|part| {
+                    let (scored, variants) = (&scored, &variants);
+                    sc.spawn(move || {
+                        part.iter()
+                            .map(|&(i, v)| {
+                                let (m, b) = &variants[v];
+                                let c = &scored[i].candidate;
+                                let ok =
+                                    predict(&with_carry(m, c), b, observed, &state, &c.commands)
+                                        .ok()
+                                        .and_then(|p| {
+                                            score(kind, target, tail_needed, observed, c, &p)
+                                        })
+                                        .is_some();
+                                (i, !ok)
+                            })
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().unwrap_or_default())
+                .collect()
+        });
+        for (i, failed) in fails {
+            if failed && let Some(s) = scored[i].score.as_mut() {
+                *s -= 1.0;
+            }
+        }
+        scored[..checked].sort_by(|a, b| {
+            b.score
+                .unwrap_or(f64::NEG_INFINITY)
+                .total_cmp(&a.score.unwrap_or(f64::NEG_INFINITY))
+        });
+    }
+    Ok(scored)
+}
+
+/// Runs a compiled segment-level program closed-loop on `cell`.
+pub fn tie(
+    cell: &mut ArmWorkcell,
+    compiled: &Compiled,
+    description: CellDescription,
+    options: &TieOptions,
+    mut report: impl FnMut(TieEvent<'_>),
+) -> TieOutcome {
+    let model = planner_model(cell, description);
+    let mut out = TieOutcome {
+        statements: Vec::new(),
+        failure: None,
+        final_code: None,
+        intended_code: compiled.final_gauss_code.clone(),
+    };
+    let mut recoveries = 0;
+    let mut fresh: Option<KnotGraph> = None;
+    let mut plan: Vec<StatementPlan> = Vec::new();
+    if options.prepare {
+        plan.push(StatementPlan {
+            line: 0,
+            text: "prepare".into(),
+            before: String::new(),
+            after: String::new(),
+            tail: 1.0,
+            phases: vec![PhaseKind::Prepare],
+        });
+    }
+    for st in &compiled.statements {
+        let phases = match st.action {
+            IntentAction::Cross {
+                layer,
+                from,
+                target,
+                ..
+            } => cross_phases(layer, from, target, st.tail_after),
+            IntentAction::Extend { amount, curving } => vec![PhaseKind::Extend { amount, curving }],
+        };
+        plan.push(StatementPlan {
+            line: st.line,
+            text: st.text.clone(),
+            before: st.gauss_before.clone(),
+            after: st.gauss_after.clone(),
+            tail: st.tail_after,
+            phases,
+        });
+    }
+    for st in &plan {
+        let mut rep = StatementReport {
+            line: st.line,
+            text: st.text.clone(),
+            intended_code: st.after.clone(),
+            observed_code: None,
+            attempts: Vec::new(),
+            recoveries: 0,
+        };
+        let result = run_statement(
+            cell,
+            &model,
+            options,
+            st,
+            &mut rep,
+            &mut fresh,
+            &mut recoveries,
+            &mut report,
+        );
+        out.statements.push(rep);
+        if let Err(f) = result {
+            out.failure = Some((st.line, f));
+            return out;
+        }
+    }
+    let last = match fresh.take() {
+        Some(g) => Ok(g),
+        None => look(cell, 0, &mut report),
+    };
+    match last {
+        Ok(g) => out.final_code = Some(g.gauss_code()),
+        Err(f) => out.failure = Some((plan.last().map_or(0, |p| p.line), f)),
+    }
+    out
+}
+
+/// Takes an image; a failed trace is retried once (the rope settles further).
+fn look(
+    cell: &mut ArmWorkcell,
+    line: usize,
+    report: &mut impl FnMut(TieEvent<'_>),
+) -> Result<KnotGraph, TieFailure> {
+    let mut last = String::new();
+    for _ in 0..2 {
+        let r = cell.execute(&Command::Create);
+        report(TieEvent::Look { line, result: &r });
+        match r {
+            Ok(ex) => {
+                if let Some(f) = ex.frame {
+                    return Ok(f.graph);
+                }
+            }
+            Err(e) => last = e.to_string(),
+        }
+    }
+    Err(TieFailure::VisionUnsure { why: last })
+}
+
+/// The predicted codes of the candidates, most common first, for a failure report.
+fn predicted_histogram(ranked: &[Scored]) -> String {
+    let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
+    for s in ranked {
+        let k = match &s.prediction {
+            // The reason without its numbers, so like refusals count together.
+            None => format!(
+                "unplannable ({})",
+                s.unplannable
+                    .as_deref()
+                    .unwrap_or("?")
+                    .split(|c: char| c.is_ascii_digit() || c == '(')
+                    .filter(|w| w.trim().len() > 2)
+                    .collect::<Vec<_>>()
+                    .join("…")
+            ),
+            Some(p) => p.gauss_code().map_or("degenerate".into(), |c| {
+                if c.is_empty() {
+                    "no crossing".into()
+                } else {
+                    c
+                }
+            }),
+        };
+        *counts.entry(k).or_default() += 1;
+    }
+    let mut v: Vec<_> = counts.into_iter().collect();
+    v.sort_by_key(|e| std::cmp::Reverse(e.1));
+    v.iter()
+        .map(|(k, n)| format!("{n}× {k}"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// With `KNOTWORK_TIE_DEBUG=DIR`: the latest image with the best three predicted ropes drawn
+/// over it (green, yellow, red), one picture per phase try, for looking at what the planner
+/// expected.
+fn debug_picture(
+    cell: &ArmWorkcell,
+    ranked: &[Scored],
+    dir: &std::path::Path,
+    line: usize,
+    kind: &PhaseKind,
+) {
+    use crate::cell::Workcell;
+    let Some(frame) = cell.frame() else { return };
+    let mut img = crate::cell::overlay::draw_graph(&frame.image, &frame.graph);
+    let colours = [[40, 220, 40], [240, 220, 30], [230, 40, 40]];
+    for (s, c) in ranked.iter().zip(colours) {
+        if let Some(p) = &s.prediction {
+            let px: Vec<_> = p
+                .world
+                .centerline()
+                .iter()
+                .filter_map(|q| frame.camera.project(q))
+                .collect();
+            crate::cell::overlay::polyline(&mut img, &px, c);
+        }
+    }
+    let _ = std::fs::create_dir_all(dir);
+    let n = std::fs::read_dir(dir).map_or(0, |d| d.count());
+    let name = format!(
+        "{n:03}-line{line}-{}.png",
+        kind.describe().replace([' ', ':'], "_")
+    );
+    let _ = img.save(dir.join(name));
+    let text: Vec<String> = ranked
+        .iter()
+        .take(12)
+        .map(|s| {
+            format!(
+                "{:?} {:?} {}",
+                s.score,
+                s.prediction.as_ref().and_then(|p| p.gauss_code()),
+                s.candidate.choice
+            )
+        })
+        .collect();
+    let _ = std::fs::write(dir.join(format!("{n:03}-ranked.txt")), text.join("\n"));
+}
+
+/// Drags rope that drifted out of reach back into the working area, keeping its code; true
+/// when the rope is then as it was (by its code).
+#[allow(clippy::too_many_arguments)]
+fn bring_back(
+    cell: &mut ArmWorkcell,
+    model: &PlannerModel,
+    options: &TieOptions,
+    code_now: &str,
+    observed: &KnotGraph,
+    line: usize,
+    rep: &mut StatementReport,
+    fresh: &mut Option<KnotGraph>,
+    report: &mut impl FnMut(TieEvent<'_>),
+) -> Result<bool, TieFailure> {
+    let kind = PhaseKind::Prepare;
+    let Ok(ranked) = rank(model, &kind, code_now, 0.0, observed, cell, options.threads) else {
+        return Ok(false);
+    };
+    let Some(best) = ranked.into_iter().next().filter(|b| b.score.is_some()) else {
+        return Ok(false);
+    };
+    execute_candidate(cell, &best.candidate, line, report)
+        .map_err(|e| TieFailure::Cell { why: e.to_string() })?;
+    let seen = look(cell, line, report)?;
+    let code = seen.gauss_code();
+    *fresh = Some(seen);
+    let ok = code == code_now;
+    rep.attempts.push(Attempt {
+        phase: "bring the rope back into reach".into(),
+        choice: best.candidate.choice.clone(),
+        commands: best
+            .candidate
+            .commands
+            .iter()
+            .map(|c| c.to_string())
+            .collect(),
+        candidates: 0,
+        predicted_ok: 1,
+        predicted_code: best.prediction.as_ref().and_then(|p| p.gauss_code()),
+        observed_code: Some(code),
+        outcome: if ok {
+            "as intended".into()
+        } else {
+            "the rope changed".into()
+        },
+    });
+    if let Some(a) = rep.attempts.last() {
+        report(TieEvent::Attempt { line, attempt: a });
+    }
+    Ok(ok)
+}
+
+/// Carries the rope back after an attempt that went wrong; true when the rope is then as it
+/// was before the attempt (by its code).
+#[allow(clippy::too_many_arguments)]
+fn undo_attempt(
+    cell: &mut ArmWorkcell,
+    model: &PlannerModel,
+    options: &TieOptions,
+    kind: &PhaseKind,
+    from_code: &str,
+    now: &KnotGraph,
+    before: &KnotGraph,
+    attempted: &[Command],
+    line: usize,
+    rep: &mut StatementReport,
+    fresh: &mut Option<KnotGraph>,
+    report: &mut impl FnMut(TieEvent<'_>),
+) -> Result<bool, TieFailure> {
+    let cands = super::realise::undo(now, attempted, before);
+    let Ok(ranked) = rank_these(
+        model,
+        kind,
+        from_code,
+        0.0,
+        now,
+        cell,
+        options.threads,
+        cands,
+    ) else {
+        return Ok(false);
+    };
+    let Some(best) = ranked.into_iter().next() else {
+        return Ok(false);
+    };
+    let cmds = &best.candidate.commands;
+    if best.score.is_none() {
+        return Ok(false);
+    }
+    let mut attempt = Attempt {
+        phase: format!("undo: {}", kind.describe()),
+        choice: best.candidate.choice.clone(),
+        commands: cmds.iter().map(|c| c.to_string()).collect(),
+        candidates: 0,
+        predicted_ok: usize::from(best.score.is_some()),
+        predicted_code: best.prediction.as_ref().and_then(|p| p.gauss_code()),
+        observed_code: None,
+        outcome: String::new(),
+    };
+    execute_candidate(cell, &best.candidate, line, report)
+        .map_err(|e| TieFailure::Cell { why: e.to_string() })?;
+    let seen = look(cell, line, report)?;
+    let code = seen.gauss_code();
+    *fresh = Some(seen);
+    attempt.observed_code = Some(code.clone());
+    let ok = code == from_code;
+    attempt.outcome = if ok {
+        "undone".into()
+    } else {
+        "not undone".into()
+    };
+    report(TieEvent::Attempt {
+        line,
+        attempt: &attempt,
+    });
+    rep.attempts.push(attempt);
+    Ok(ok)
+}
+
+/// A statement as the interpreter runs it.
+struct StatementPlan {
+    line: usize,
+    text: String,
+    before: String,
+    after: String,
+    tail: f64,
+    phases: Vec<PhaseKind>,
+}
+
+#[allow(clippy::too_many_arguments)]
+fn run_statement(
+    cell: &mut ArmWorkcell,
+    model: &PlannerModel,
+    options: &TieOptions,
+    st: &StatementPlan,
+    rep: &mut StatementReport,
+    fresh: &mut Option<KnotGraph>,
+    recoveries: &mut usize,
+    report: &mut impl FnMut(TieEvent<'_>),
+) -> Result<(), TieFailure> {
+    let (line, before, after, phases) =
+        (st.line, st.before.as_str(), st.after.as_str(), &st.phases);
+    let mut restarts = 0;
+    'statement: loop {
+        let mut i = 0;
+        while i < phases.len() {
+            let kind = &phases[i];
+            let (from_code, target) = phase_codes(kind, before, after);
+            let mut tried = 0;
+            loop {
+                // The look that ended the last attempt is the rope as it lies now.
+                let mut observed = match fresh.take() {
+                    Some(g) => g,
+                    None => look(cell, line, report)?,
+                };
+                if observed.gauss_code() != from_code {
+                    // A second look tells a misread from a rope that changed.
+                    observed = look(cell, line, report)?;
+                }
+                let seen = observed.gauss_code();
+                if seen != from_code {
+                    if i > 0 && seen == before && restarts < options.restarts_per_statement {
+                        restarts += 1;
+                        *recoveries += 1;
+                        rep.recoveries += 1;
+                        continue 'statement;
+                    }
+                    rep.observed_code = Some(seen.clone());
+                    return Err(TieFailure::classify(from_code, target, &seen));
+                }
+                // Pulling the end on is for margin: where the end already lies well under (a
+                // few centimetres past the crossing), the pull is skipped, since every pull
+                // risks drawing it back out.
+                let optional = matches!(
+                    kind,
+                    PhaseKind::UnderPull { .. } | PhaseKind::Lengthen { .. }
+                ) && seen == target;
+                if optional
+                    && observed
+                        .segments
+                        .last()
+                        .is_some_and(|s| s.length() >= PULL_UNLESS_M)
+                    && matches!(kind, PhaseKind::UnderPull { .. })
+                {
+                    break;
+                }
+                if let PhaseKind::Lengthen { fraction } = kind {
+                    let (tail, need) = super::realise::tail_and_need(&observed, *fraction);
+                    if tail >= LENGTHEN_UNLESS * need {
+                        break;
+                    }
+                }
+                let ranked = match rank(
+                    model,
+                    kind,
+                    target,
+                    st.tail,
+                    &observed,
+                    cell,
+                    options.threads,
+                ) {
+                    Ok(r) => r,
+                    // The end is under already; pulling on is only for margin.
+                    Err(_) if optional => break,
+                    Err(why) => return Err(TieFailure::NoRealisation { why }),
+                };
+                let total = ranked.len();
+                let ok = ranked.iter().filter(|s| s.score.is_some()).count();
+                if let Some(dir) = std::env::var_os("KNOTWORK_TIE_DEBUG") {
+                    debug_picture(cell, &ranked, std::path::Path::new(&dir), line, kind);
+                }
+                // Skip the ones already tried (by their choice words) on this rope.
+                let histogram = predicted_histogram(&ranked);
+                let Some(best) = ranked.into_iter().next() else {
+                    return Err(TieFailure::NoRealisation {
+                        why: "no candidates".into(),
+                    });
+                };
+                if best.score.is_none() {
+                    if optional {
+                        break;
+                    }
+                    // Nothing can be grasped where it lies: the rope drifted out of the arm's
+                    // reach. Drag it back (keeping its code) and try the phase again.
+                    let out_of_reach = total > 0 && ok == 0 && histogram.contains("reach");
+                    if out_of_reach
+                        && tried < options.tries_per_phase
+                        && *recoveries < options.recoveries_per_program
+                    {
+                        tried += 1;
+                        *recoveries += 1;
+                        rep.recoveries += 1;
+                        if bring_back(
+                            cell, model, options, from_code, &observed, line, rep, fresh, report,
+                        )? {
+                            continue;
+                        }
+                    }
+                    return Err(TieFailure::NoRealisation {
+                        why: format!(
+                            "none of {total} candidates for `{}` was predicted to give {target:?} (predicted: {})",
+                            kind.describe(),
+                            histogram
+                        ),
+                    });
+                }
+                let mut attempt = Attempt {
+                    phase: kind.describe(),
+                    choice: best.candidate.choice.clone(),
+                    commands: best
+                        .candidate
+                        .commands
+                        .iter()
+                        .map(|c| c.to_string())
+                        .collect(),
+                    candidates: total,
+                    predicted_ok: ok,
+                    predicted_code: best.prediction.as_ref().and_then(|p| p.gauss_code()),
+                    observed_code: None,
+                    outcome: String::new(),
+                };
+                let cmds = &best.candidate.commands;
+                if let Err(e) = execute_candidate(cell, &best.candidate, line, report) {
+                    attempt.outcome = format!("refused: {e}");
+                    report(TieEvent::Attempt {
+                        line,
+                        attempt: &attempt,
+                    });
+                    rep.attempts.push(attempt);
+                    return Err(TieFailure::Cell { why: e.to_string() });
+                }
+                let now = look(cell, line, report)?;
+                let code = now.gauss_code();
+                *fresh = Some(now.clone());
+                attempt.observed_code = Some(code.clone());
+                rep.observed_code = Some(code.clone());
+                let done = code == target;
+                attempt.outcome = if done {
+                    "as intended".into()
+                } else {
+                    TieFailure::classify(from_code, target, &code).to_string()
+                };
+                report(TieEvent::Attempt {
+                    line,
+                    attempt: &attempt,
+                });
+                rep.attempts.push(attempt);
+                if done {
+                    break;
+                }
+                tried += 1;
+                let can_retry =
+                    tried < options.tries_per_phase && *recoveries < options.recoveries_per_program;
+                if code == from_code && can_retry {
+                    *recoveries += 1;
+                    rep.recoveries += 1;
+                    continue;
+                }
+                if i > 0
+                    && code == before
+                    && restarts < options.restarts_per_statement
+                    && *recoveries < options.recoveries_per_program
+                {
+                    restarts += 1;
+                    *recoveries += 1;
+                    rep.recoveries += 1;
+                    continue 'statement;
+                }
+                // Undo: carry the rope back the way it came, then try the phase again.
+                if can_retry {
+                    *recoveries += 1;
+                    rep.recoveries += 1;
+                    let undone = undo_attempt(
+                        cell, model, options, kind, from_code, &now, &observed, cmds, line, rep,
+                        fresh, report,
+                    )?;
+                    if undone {
+                        continue;
+                    }
+                }
+                return Err(TieFailure::classify(from_code, target, &code));
+            }
+            i += 1;
+        }
+        return Ok(());
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failures_are_told_by_comparing_codes() {
+        let before = "U1+ O1+";
+        let after = "O1+ U2+ O2+ U1+";
+        assert_eq!(
+            TieFailure::classify(before, after, before),
+            TieFailure::CrossingNotMade
+        );
+        assert_eq!(
+            TieFailure::classify(before, after, ""),
+            TieFailure::CrossingPulledOut
+        );
+        assert_eq!(
+            TieFailure::classify(before, after, "O1+ U2+ O3- O2+ U1+ U3-"),
+            TieFailure::ExtraCrossing
+        );
+        assert_eq!(
+            TieFailure::classify(before, after, "O1+ U2- O2- U1+"),
+            TieFailure::MadeOtherWay
+        );
+    }
+
+    #[test]
+    fn phases_start_and_end_where_the_statement_says() {
+        let from = crate::lang::segment::Side::Left;
+        let (b, a) = ("U1+ O1+", "O1+ U2+ O2+ U1+");
+        assert_eq!(
+            phase_codes(&PhaseKind::UnderApproach { from, target: 0 }, b, a),
+            (b, b)
+        );
+        assert_eq!(
+            phase_codes(&PhaseKind::UnderLift { from, target: 0 }, b, a),
+            (b, a)
+        );
+        assert_eq!(
+            phase_codes(&PhaseKind::UnderPull { from, target: 0 }, b, a),
+            (a, a)
+        );
+        assert_eq!(
+            phase_codes(&PhaseKind::CrossOver { from, target: 0 }, b, a),
+            (b, a)
+        );
+    }
+}

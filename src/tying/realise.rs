@@ -1,0 +1,817 @@
+//! Candidate realisations of a segment-level statement on the rope as it lies.
+//!
+//! A statement is done in *phases*, each one grasp, one or two moves and a drop, realised at
+//! its own look at the rope: `cross over` is one phase (carry the end across the segment);
+//! `cross under` is the paper's three (bring the end beside the segment, lift the segment over
+//! the end, pull the end on under it); preparation and `extend` are one each. For a phase, this
+//! module proposes candidates (where on the segment to cross, how far from the tip to hold the
+//! end, how far past to lay it, which way round to swing), every one written as ordinary
+//! parametric commands bound to the observed graph; `interpret` predicts them all and runs the
+//! best.
+
+use crate::geometry::{P2, V2, heading, top, unit};
+use crate::knot::KnotGraph;
+use crate::lang::parametric::{Command, Direction, SegmentPosition};
+use crate::lang::segment::{Amount, Curve, Layer, Sharpness, Side};
+use crate::motion::{Bound, bind, synthesize_move};
+
+/// The area the arm works in comfortably (table frame, m): the tying is kept inside it, with a
+/// margin for the hand's approach.
+pub const REACH_X: f64 = 0.28;
+pub const REACH_Y_MIN: f64 = -0.22;
+pub const REACH_Y_MAX: f64 = 0.24;
+
+/// Whether a table point lies in the comfortable working area.
+pub fn in_reach(p: &P2) -> bool {
+    p.x.abs() <= REACH_X && p.y >= REACH_Y_MIN && p.y <= REACH_Y_MAX
+}
+
+/// Whether a table point lies in the camera's view with a margin: candidates beyond it are not
+/// proposed (the planner refuses what the arm cannot reach on its own).
+fn in_view(p: &P2) -> bool {
+    p.x.abs() <= 0.44 && p.y.abs() <= 0.33
+}
+
+/// What a phase is for.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PhaseKind {
+    /// Draw the free end into the middle of the working area.
+    Prepare,
+    /// Carry the end across segment `target` on `layer`'s side... (over: the whole crossing).
+    CrossOver { from: Side, target: usize },
+    /// Cross under, step 1: lay the end beside `target` on the `from` side, pointing at it.
+    UnderApproach { from: Side, target: usize },
+    /// Cross under, step 2: lift `target` over the end lying beside it.
+    UnderLift { from: Side, target: usize },
+    /// Cross under, step 3: pull the end on, out past `target` on the other side.
+    UnderPull { from: Side, target: usize },
+    /// Draw the end on, out of the crossing it just made, until the rope beyond that crossing
+    /// is `fraction` of the rope (what the statements still to come need): the loop behind
+    /// the crossing shrinks as its rope is drawn through.
+    Lengthen { fraction: f64 },
+    /// Lengthen and shape the last segment.
+    Extend {
+        amount: Amount,
+        curving: Option<Curve>,
+    },
+}
+
+impl PhaseKind {
+    /// In words, for progress and failure reports.
+    pub fn describe(&self) -> String {
+        match self {
+            PhaseKind::Prepare => "prepare: draw the free end into the working area".into(),
+            PhaseKind::CrossOver { target, .. } => {
+                format!("carry the end over segment {target}")
+            }
+            PhaseKind::UnderApproach { target, .. } => {
+                format!("lay the end beside segment {target}")
+            }
+            PhaseKind::UnderLift { target, .. } => {
+                format!("lift segment {target} over the end")
+            }
+            PhaseKind::UnderPull { target, .. } => {
+                format!("pull the end on under segment {target}")
+            }
+            PhaseKind::Lengthen { .. } => "draw the end on for the rope still needed".into(),
+            PhaseKind::Extend { .. } => "extend the last segment".into(),
+        }
+    }
+}
+
+/// The phases of a cross statement; `tail` is the fraction of the rope the statements still to
+/// come need beyond the end's new crossing.
+pub fn cross_phases(layer: Layer, from: Side, target: usize, tail: f64) -> Vec<PhaseKind> {
+    let mut v = match layer {
+        Layer::Over => vec![PhaseKind::CrossOver { from, target }],
+        Layer::Under => vec![
+            PhaseKind::UnderApproach { from, target },
+            PhaseKind::UnderLift { from, target },
+            PhaseKind::UnderPull { from, target },
+        ],
+    };
+    v.push(PhaseKind::Lengthen { fraction: tail });
+    v
+}
+
+/// How much rope lies beyond the last crossing, and how much should (m).
+pub fn tail_and_need(graph: &KnotGraph, fraction: f64) -> (f64, f64) {
+    let tail = if graph.crossings.is_empty() {
+        graph.centerline.length()
+    } else {
+        graph.segments.last().map_or(0.0, |s| s.length())
+    };
+    (tail, fraction * graph.centerline.length())
+}
+
+fn lengthen(graph: &KnotGraph, fraction: f64) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let (tail, need) = tail_and_need(graph, fraction);
+    let short = need - tail;
+    if short <= 0.0 || graph.crossings.is_empty() {
+        return out;
+    }
+    let Some(last) = graph.segments.last() else {
+        return out;
+    };
+    let tip = top(&graph.free_end());
+    let from = top(&last.contour.points()[0]);
+    let Some(dir) = (tip - from).try_normalize(1e-6) else {
+        return out;
+    };
+    for back in [0.03, 0.06] {
+        let Some(g) = grasp_end(graph, back) else {
+            continue;
+        };
+        for amount in [0.6, 1.0, 1.3] {
+            let pull = (short * amount).clamp(0.02, 0.25);
+            for turn in [0.0f64, 0.35, -0.35] {
+                let d = unit(heading(&dir) + turn);
+                let goal = tip + d * pull;
+                let dest = goal - d * back;
+                if !in_view(&dest) {
+                    continue;
+                }
+                if let Some(cmds) = moves_through(graph, &g, &[(dest, heading(&d), 0.0)]) {
+                    out.push(Candidate {
+                        commands: cmds,
+                        choice: format!(
+                            "draw the end {:.0} cm on at {:+.0}°, held {:.0} cm back",
+                            pull * 100.0,
+                            turn.to_degrees(),
+                            back * 100.0
+                        ),
+                        tip_goal: Some(goal),
+                        carry_height: None,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// One candidate: parametric commands (grasp … drop) and the choices behind them in words.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Candidate {
+    pub commands: Vec<Command>,
+    pub choice: String,
+    /// Where the phase means the tip to end up (for scoring), when it says.
+    pub tip_goal: Option<P2>,
+    /// Carry height for this candidate's moves (m), when not the planner's default: higher,
+    /// less of the carried rope drags over the strand it crosses.
+    pub carry_height: Option<f64>,
+}
+
+/// A point of segment `seg` at proportion `p`, with the rope's heading there.
+struct OnSegment {
+    point: P2,
+    heading: f64,
+    arc: f64,
+}
+
+/// How far a ray from `from` along `dir` runs before it comes within `clear` of the rope,
+/// ignoring the rope between arc lengths `skip.0` and `skip.1` (the strand it starts on) and
+/// beyond `moving` (the rope the hand will carry); at most `limit`.
+fn free_run(
+    graph: &KnotGraph,
+    from: P2,
+    dir: V2,
+    skip: (f64, f64),
+    moving: f64,
+    clear: f64,
+    limit: f64,
+) -> f64 {
+    let pts = graph.centerline.points();
+    let cum = graph.centerline.cumulative();
+    let step = 0.004;
+    let mut d = step;
+    while d < limit {
+        let q = from + dir * d;
+        let hit = pts.iter().zip(cum).any(|(p, s)| {
+            (*s < skip.0 || *s > skip.1) && *s < moving && (top(p) - q).norm() < clear
+        });
+        if hit {
+            return d;
+        }
+        d += step;
+    }
+    limit
+}
+
+fn on_segment(graph: &KnotGraph, seg: usize, p: f64) -> Option<OnSegment> {
+    let pos = SegmentPosition {
+        segment: seg,
+        proportion: p,
+    };
+    match bind(&Command::Grasp(pos), graph, None) {
+        Ok(Bound::Grasp(r)) => Some(OnSegment {
+            point: top(&r.point),
+            heading: r.orientation,
+            arc: r.arc_length,
+        }),
+        _ => None,
+    }
+}
+
+/// The left normal of a heading (for someone facing along it).
+fn left_of(heading: f64) -> V2 {
+    let t = unit(heading);
+    V2::new(-t.y, t.x)
+}
+
+fn side_sign(s: Side) -> f64 {
+    if s == Side::Left { 1.0 } else { -1.0 }
+}
+
+/// A grasp of the last segment `back` metres from the tip.
+fn grasp_end(graph: &KnotGraph, back: f64) -> Option<Command> {
+    let last = graph.segments.len().checked_sub(1)?;
+    let len = graph.segments[last].length();
+    if len < 0.02 {
+        return None;
+    }
+    let p = (1.0 - back / len).clamp(0.15, 0.98);
+    Some(Command::Grasp(SegmentPosition {
+        segment: last,
+        proportion: (p * 1000.0).round() / 1000.0,
+    }))
+}
+
+/// Moves from the grasp along `waypoints` (destination, heading of the rope there, excursion),
+/// written as parametric moves referenced to the rope (the editor's synthesis).
+fn moves_through(
+    graph: &KnotGraph,
+    grasp: &Command,
+    waypoints: &[(P2, f64, f64)],
+) -> Option<Vec<Command>> {
+    let Ok(b) = bind(grasp, graph, None) else {
+        return None;
+    };
+    let mut held = b.held_after(None)?;
+    let mut out = vec![*grasp];
+    for (dest, h, exc) in waypoints {
+        let chord = dest - held.point;
+        let mid = held.point + chord * 0.5 + V2::new(-chord.y, chord.x) * *exc;
+        let (mv, _) = synthesize_move(
+            graph,
+            &held,
+            dest,
+            &(dest + unit(*h) * 0.05),
+            &mid,
+            Direction::MinAngle,
+        )
+        .ok()?;
+        let Ok(Bound::Move(m)) = bind(&mv, graph, Some(&held)) else {
+            return None;
+        };
+        held = Bound::Move(m).held_after(Some(held))?;
+        out.push(mv);
+    }
+    out.push(Command::Drop);
+    Some(out)
+}
+
+/// Candidates for undoing an attempt that went wrong: take the rope at the point nearest where
+/// the attempt laid it down and carry it back the way it came, to where it was grasped.
+/// `before` is the graph the attempt's commands were bound to; `now` the rope as it lies.
+pub fn undo(now: &KnotGraph, attempt: &[Command], before: &KnotGraph) -> Vec<Candidate> {
+    let mut path: Vec<P2> = Vec::new();
+    let mut held = None;
+    for c in attempt {
+        match bind(c, before, held.as_ref()) {
+            Ok(Bound::Grasp(r)) => path.push(top(&r.point)),
+            Ok(Bound::Move(m)) => path.push(m.destination),
+            _ => {}
+        }
+        if let Ok(b) = bind(c, before, held.as_ref()) {
+            held = b.held_after(held);
+        }
+    }
+    let mut out = Vec::new();
+    let Some(&laid) = path.last() else {
+        return out;
+    };
+    let Ok((grasp, _, miss)) = crate::motion::synthesize_grasp(now, &laid) else {
+        return out;
+    };
+    if miss > 0.03 {
+        return out;
+    }
+    let back: Vec<P2> = path.iter().rev().skip(1).copied().collect();
+    for exc in [0.0, 0.25, -0.25] {
+        let mut from = laid;
+        let mut way = Vec::new();
+        for (k, q) in back.iter().enumerate() {
+            let h = heading(&(q - from));
+            way.push((*q, h, if k == 0 { exc } else { 0.0 }));
+            from = *q;
+        }
+        if let Some(cmds) = moves_through(now, &grasp, &way) {
+            out.push(Candidate {
+                commands: cmds,
+                choice: format!("carry the rope back the way it came, swing {exc:+.2}"),
+                tip_goal: None,
+                carry_height: None,
+            });
+        }
+    }
+    out
+}
+
+/// Candidates for a phase on the observed graph.
+pub fn candidates(kind: &PhaseKind, graph: &KnotGraph) -> Vec<Candidate> {
+    let mut out = base_candidates(kind, graph);
+    // Crossing moves are also tried carried higher: less of the carried rope then drags over
+    // (and jams against) the strand it crosses.
+    if matches!(kind, PhaseKind::CrossOver { .. }) {
+        let high: Vec<Candidate> = out
+            .iter()
+            .map(|c| Candidate {
+                carry_height: Some(HIGH_CARRY_M),
+                choice: format!("{}, carried at {:.0} cm", c.choice, HIGH_CARRY_M * 100.0),
+                ..c.clone()
+            })
+            .collect();
+        out.extend(high);
+    }
+    out
+}
+
+/// The higher carry height crossing moves are also tried at (m).
+pub const HIGH_CARRY_M: f64 = 0.17;
+
+fn base_candidates(kind: &PhaseKind, graph: &KnotGraph) -> Vec<Candidate> {
+    match *kind {
+        PhaseKind::Prepare => prepare(graph),
+        PhaseKind::CrossOver { from, target } => carry_across(graph, from, target),
+        PhaseKind::UnderApproach { from, target } => approach(graph, from, target),
+        PhaseKind::UnderLift { from, target } => lift(graph, from, target),
+        PhaseKind::UnderPull { from, target } => pull(graph, from, target),
+        PhaseKind::Lengthen { fraction } => lengthen(graph, fraction),
+        PhaseKind::Extend { amount, curving } => extend(graph, amount, curving),
+    }
+}
+
+/// How far back from the tip the rope first lies in the working area (m), if it does.
+fn reachable_back(graph: &KnotGraph) -> Option<f64> {
+    let line = &graph.centerline;
+    let total = line.length();
+    let mut back = 0.0;
+    while back < total {
+        if in_reach(&top(&line.at_arc_length(total - back).point)) {
+            return Some(back);
+        }
+        back += 0.01;
+    }
+    None
+}
+
+fn prepare(graph: &KnotGraph) -> Vec<Candidate> {
+    let standing = top(&graph.standing_end());
+    let centre = P2::new(0.0, 0.01);
+    let inward = heading(&(centre - standing));
+    let mut out = Vec::new();
+    // Near the tip; or, where the end has drifted out of reach, the first rope in reach.
+    let mut backs = vec![0.04, 0.08];
+    if let Some(b) = reachable_back(graph).filter(|b| *b > 0.04) {
+        backs = vec![b + 0.02, b + 0.06];
+    }
+    let last_len = graph.segments.last().map_or(0.0, |s| s.length());
+    backs.retain(|b| *b < 0.85 * last_len);
+    for back in backs {
+        let Some(g) = grasp_end(graph, back) else {
+            continue;
+        };
+        for turn in [0.0f64, 0.5, -0.5, 1.0, -1.0] {
+            for reach in [0.12, 0.2] {
+                let dest = centre + unit(inward + turn) * reach;
+                if !in_reach(&dest) {
+                    continue;
+                }
+                let h = inward + turn;
+                for exc in [0.0, 0.3, -0.3] {
+                    if let Some(cmds) = moves_through(graph, &g, &[(dest, h, exc)]) {
+                        out.push(Candidate {
+                            commands: cmds,
+                            choice: format!(
+                                "hold {:.0} cm from the tip, lay it {:.0} cm past the middle at {:+.0}°, swing {exc:+.1}",
+                                back * 100.0,
+                                reach * 100.0,
+                                turn.to_degrees()
+                            ),
+                            tip_goal: Some(dest + unit(h) * back),
+                            carry_height: None,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn carry_across(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let Some(last) = graph.segments.len().checked_sub(1) else {
+        return out;
+    };
+    let same = target == last;
+    for p in [0.5, 0.35, 0.65, 0.2, 0.8] {
+        let p = if same { p * 0.6 } else { p };
+        let Some(c) = on_segment(graph, target, p) else {
+            continue;
+        };
+        let ns = left_of(c.heading) * side_sign(from);
+        for back in [0.025, 0.05, 0.09, 0.18] {
+            let Some(g) = grasp_end(graph, back) else {
+                continue;
+            };
+            let Ok(Bound::Grasp(gp)) = bind(&g, graph, None) else {
+                continue;
+            };
+            let held = top(&gp.point);
+            let on_from_side = (held - c.point).dot(&ns) > 0.02;
+            // Lay the end in the free space past the segment, not across the next strand.
+            let free = free_run(
+                graph,
+                c.point,
+                -ns,
+                (c.arc - 0.03, c.arc + 0.03),
+                gp.arc_length - 0.25,
+                0.012,
+                0.25,
+            );
+            // The tip goes `back` beyond the hand, which must be past the segment.
+            let pasts: Vec<f64> = [0.45, 0.7]
+                .into_iter()
+                .map(|f| (f * free).min(0.22) - back)
+                .filter(|p| *p >= 0.015)
+                .collect();
+            for past in pasts {
+                let dest = c.point - ns * past;
+                let h = heading(&(-ns));
+                let mut paths: Vec<Vec<(P2, f64, f64)>> = Vec::new();
+                if on_from_side {
+                    paths.push(vec![(dest, h, 0.0)]);
+                    paths.push(vec![(dest, h, 0.2)]);
+                    paths.push(vec![(dest, h, -0.2)]);
+                }
+                for a in [0.08, 0.14] {
+                    let start = c.point + ns * a;
+                    for exc in [0.0, 0.35, -0.35] {
+                        paths.push(vec![(start, h, exc), (dest, h, 0.0)]);
+                    }
+                }
+                for path in paths {
+                    if path.iter().any(|(q, _, _)| !in_view(q)) {
+                        continue;
+                    }
+                    if let Some(cmds) = moves_through(graph, &g, &path) {
+                        out.push(Candidate {
+                            commands: cmds,
+                            choice: format!(
+                                "cross at {p:.2} of segment {target}, hold {:.0} cm from the tip, lay it {:.0} cm past, via {} point(s), swing {:+.2}",
+                                back * 100.0,
+                                past * 100.0,
+                                path.len(),
+                                path[0].2
+                            ),
+                            tip_goal: Some(dest - ns * back),
+                            carry_height: None,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn approach(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    // Where the end already lies beside the segment on the `from` side, pointing at it, the
+    // best approach may be none: the lift can be made over it as it lies.
+    let tip = top(&graph.free_end());
+    if let Some(p) = nearest_proportion(graph, target, &tip)
+        && let Some(c) = on_segment(graph, target, p)
+    {
+        let ns = left_of(c.heading) * side_sign(from);
+        let gap = (tip - c.point).dot(&ns);
+        if (0.01..0.08).contains(&gap) && (tip - c.point).norm() < 0.09 {
+            out.push(Candidate {
+                commands: Vec::new(),
+                choice: format!(
+                    "leave the end where it lies, {:.0} cm beside segment {target}",
+                    gap * 100.0
+                ),
+                tip_goal: Some(tip),
+                carry_height: None,
+            });
+        }
+    }
+    let last = graph.segments.len().saturating_sub(1);
+    let end_arc = graph.segments[last].start_arc_length;
+    let same = target == last;
+    for p in [0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9] {
+        let p = if same { p * 0.6 } else { p };
+        let Some(c) = on_segment(graph, target, p) else {
+            continue;
+        };
+        let ns = left_of(c.heading) * side_sign(from);
+        let h = heading(&(-ns));
+        // Room on the `from` side for the end and the hand behind it.
+        let moving = if same {
+            graph.centerline.length() - 0.25
+        } else {
+            end_arc
+        };
+        let room = free_run(
+            graph,
+            c.point,
+            ns,
+            (c.arc - 0.03, c.arc + 0.03),
+            moving,
+            0.012,
+            0.3,
+        );
+        for back in [0.03, 0.05, 0.08] {
+            let Some(g) = grasp_end(graph, back) else {
+                continue;
+            };
+            for gap in [0.025, 0.04] {
+                if gap + back + 0.01 > room {
+                    continue;
+                }
+                // The tip `gap` from the segment: the hand `back` behind it.
+                let dest = c.point + ns * (gap + back);
+                for path in [
+                    vec![(dest, h, 0.0)],
+                    vec![(c.point + ns * (gap + back + 0.08), h, 0.3), (dest, h, 0.0)],
+                    vec![
+                        (c.point + ns * (gap + back + 0.08), h, -0.3),
+                        (dest, h, 0.0),
+                    ],
+                ] {
+                    if path.iter().any(|(q, _, _)| !in_view(q)) {
+                        continue;
+                    }
+                    if let Some(cmds) = moves_through(graph, &g, &path) {
+                        out.push(Candidate {
+                            commands: cmds,
+                            choice: format!(
+                                "lay the tip {:.0} cm beside {p:.2} of segment {target}, held {:.0} cm back, {} move(s)",
+                                gap * 100.0,
+                                back * 100.0,
+                                path.len()
+                            ),
+                            tip_goal: Some(c.point + ns * gap),
+                            carry_height: None,
+                        });
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The point of segment `target` nearest `q`, as a proportion. Where the segment is the last
+/// one (the end crosses its own rope), only the part of it a quarter metre or more short of
+/// the tip counts: the rest is the end itself.
+fn nearest_proportion(graph: &KnotGraph, target: usize, q: &P2) -> Option<f64> {
+    let seg = graph.segments.get(target)?;
+    let pts = seg.contour.points();
+    let cum = seg.contour.cumulative();
+    let len = seg.length().max(1e-9);
+    let limit = if target + 1 == graph.segments.len() {
+        (len - 0.25).max(0.3 * len)
+    } else {
+        len
+    };
+    let (i, _) = pts
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| cum[*i] <= limit)
+        .map(|(i, p)| (i, (top(p) - q).norm()))
+        .min_by(|a, b| a.1.total_cmp(&b.1))?;
+    Some((cum[i] / len).clamp(0.1, 0.9))
+}
+
+fn lift(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let tip = top(&graph.free_end());
+    let Some(p0) = nearest_proportion(graph, target, &tip) else {
+        return out;
+    };
+    let len = graph
+        .segments
+        .get(target)
+        .map_or(0.0, |s| s.length())
+        .max(1e-3);
+    for dp_m in [0.0, -0.04, 0.04, -0.08, 0.08] {
+        let p = (p0 + dp_m / len).clamp(0.05, 0.95);
+        let Some(c) = on_segment(graph, target, p) else {
+            continue;
+        };
+        let ns = left_of(c.heading) * side_sign(from);
+        let along = unit(c.heading);
+        let tip_gap = (tip - c.point).dot(&ns).max(0.0);
+        let grasp = Command::Grasp(SegmentPosition {
+            segment: target,
+            proportion: (p * 1000.0).round() / 1000.0,
+        });
+        for over in [0.03, 0.05, 0.08] {
+            for shift in [0.0, 0.04, -0.04] {
+                let dest = c.point + ns * (tip_gap + over) + along * shift;
+                if !in_view(&dest) {
+                    continue;
+                }
+                let Some(cmds) = moves_through(graph, &grasp, &[(dest, c.heading, 0.0)]) else {
+                    continue;
+                };
+                // Carried low, little of the segment hangs from the hand to be laid down in a
+                // heap; carried high, little of it drags over the end.
+                for height in [LOW_CARRY_M, 0.10, HIGH_CARRY_M] {
+                    out.push(Candidate {
+                        commands: cmds.clone(),
+                        choice: format!(
+                            "lift segment {target} at {p:.2} and lay it {:.0} cm past the tip, {:+.0} cm along, carried at {:.0} cm",
+                            over * 100.0,
+                            shift * 100.0,
+                            height * 100.0
+                        ),
+                        tip_goal: None,
+                        carry_height: Some(height),
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The lowest carry height a lift is tried at (m).
+pub const LOW_CARRY_M: f64 = 0.05;
+
+fn pull(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
+    // After the lift the crossed segment's number has moved: it is the one the end now
+    // passes under, i.e. the segment before the end's passage; find it by the tip's side.
+    let mut out = Vec::new();
+    let tip = top(&graph.free_end());
+    let last = graph.segments.len().saturating_sub(1);
+    let Some(g_tip) = on_segment(graph, last, 1.0) else {
+        return out;
+    };
+    let _ = (from, target);
+    let h = g_tip.heading;
+    for back in [0.02, 0.035] {
+        let Some(g) = grasp_end(graph, back) else {
+            continue;
+        };
+        for on in [0.06, 0.09] {
+            for turn in [0.0f64, 0.3, -0.3] {
+                let dest = tip + unit(h + turn) * on - unit(h + turn) * back;
+                if !in_view(&dest) {
+                    continue;
+                }
+                if let Some(cmds) = moves_through(graph, &g, &[(dest, h + turn, 0.0)]) {
+                    out.push(Candidate {
+                        commands: cmds,
+                        choice: format!(
+                            "pull the end {:.0} cm on at {:+.0}°, held {:.1} cm back",
+                            on * 100.0,
+                            turn.to_degrees(),
+                            back * 100.0
+                        ),
+                        tip_goal: Some(tip + unit(h + turn) * on),
+                        carry_height: None,
+                    });
+                }
+            }
+        }
+    }
+    out
+}
+
+fn extend(graph: &KnotGraph, amount: Amount, curving: Option<Curve>) -> Vec<Candidate> {
+    let mut out = Vec::new();
+    let last = graph.segments.len().saturating_sub(1);
+    let Some(t) = on_segment(graph, last, 1.0) else {
+        return out;
+    };
+    let dist = match amount {
+        Amount::ALittle => 0.05,
+        Amount::Normal => 0.10,
+        Amount::ALot => 0.18,
+    };
+    let bend = match curving {
+        None => 0.0,
+        Some(c) => {
+            let a = match c.sharpness {
+                Sharpness::Widely => 45f64,
+                Sharpness::Normally => 90.0,
+                Sharpness::Sharply => 135.0,
+            }
+            .to_radians();
+            a * side_sign(c.side)
+        }
+    };
+    for back in [0.04, 0.07] {
+        let Some(g) = grasp_end(graph, back) else {
+            continue;
+        };
+        for scale in [1.0, 0.7] {
+            let h = t.heading + bend;
+            let dest = t.point + unit(t.heading + bend * 0.5) * dist * scale - unit(h) * back;
+            if !in_view(&dest) {
+                continue;
+            }
+            if let Some(cmds) = moves_through(graph, &g, &[(dest, h, 0.15 * bend.signum())]) {
+                out.push(Candidate {
+                    commands: cmds,
+                    choice: format!(
+                        "extend {:.0} cm, turning {:+.0}°",
+                        dist * scale * 100.0,
+                        bend.to_degrees()
+                    ),
+                    tip_goal: Some(dest + unit(h) * back),
+                    carry_height: None,
+                });
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geometry::P3;
+
+    fn straight() -> KnotGraph {
+        let pts: Vec<P3> = (0..=100)
+            .map(|i| P3::new(-0.3 + 0.006 * i as f64, -0.05, 0.003))
+            .collect();
+        KnotGraph::from_centerline(&pts).unwrap()
+    }
+
+    #[test]
+    fn every_candidate_binds_to_the_rope_and_ends_with_a_drop() {
+        let g = straight();
+        for kind in [
+            PhaseKind::Prepare,
+            PhaseKind::CrossOver {
+                from: Side::Left,
+                target: 0,
+            },
+            PhaseKind::UnderApproach {
+                from: Side::Right,
+                target: 0,
+            },
+            PhaseKind::Extend {
+                amount: Amount::ALittle,
+                curving: None,
+            },
+        ] {
+            let cands = candidates(&kind, &g);
+            assert!(cands.len() >= 3, "{kind:?}: {}", cands.len());
+            for c in &cands {
+                if c.commands.is_empty() {
+                    continue;
+                }
+                assert!(matches!(c.commands[0], Command::Grasp(_)), "{c:?}");
+                assert_eq!(c.commands.last(), Some(&Command::Drop));
+                let prog = crate::lang::parametric::Program {
+                    statements: c
+                        .commands
+                        .iter()
+                        .map(|c| crate::lang::parametric::Statement {
+                            command: *c,
+                            line: 1,
+                        })
+                        .collect(),
+                    warnings: vec![],
+                };
+                crate::motion::bind_program(&prog, &g).unwrap();
+            }
+        }
+    }
+
+    #[test]
+    fn a_cross_over_from_left_lays_the_end_on_the_right_of_the_crossed_segment() {
+        // The rope runs along +x: its left is +y. From left, the end must end at y < -0.05.
+        let g = straight();
+        let cands = candidates(
+            &PhaseKind::CrossOver {
+                from: Side::Left,
+                target: 0,
+            },
+            &g,
+        );
+        for c in &cands {
+            let goal = c.tip_goal.unwrap();
+            assert!(goal.y < -0.1, "{} ends at {goal:?}", c.choice);
+        }
+    }
+}

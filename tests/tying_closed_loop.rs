@@ -1,0 +1,64 @@
+//! Segment-level programs run closed-loop on the simulated cell, with the reality gap on,
+//! judged on the simulated rope itself (never on what vision saw). The seeds here are neither
+//! the ones the planner was tuned on (1–20) nor the ones its rates are reported on (1001–1050).
+
+use knotwork::cell::{ArmWorkcell, SimulatedOptions};
+use knotwork::lang::segment_compile::compile_text;
+use knotwork::sim::PhysicalDraw;
+use knotwork::tying::{TieOptions, tie};
+
+fn tie_on(seed: u64, rope: &str, program: &str) -> (knotwork::tying::TieOutcome, Option<String>) {
+    let compiled = compile_text(program, "test.seg").unwrap();
+    let (mut cell, judge) = ArmWorkcell::connect_simulated_judged(&SimulatedOptions {
+        seed,
+        rope: rope.into(),
+        gap: Some(PhysicalDraw::draw(seed)),
+        ..SimulatedOptions::default()
+    })
+    .unwrap();
+    let description = cell.cell_description(rope).unwrap();
+    let out = tie(
+        &mut cell,
+        &compiled,
+        description,
+        &TieOptions::default(),
+        |_| {},
+    );
+    let truth = judge.true_graph().map(|g| g.gauss_code());
+    (out, truth)
+}
+
+#[test]
+fn a_single_cross_over_ties_and_every_statement_reports_its_codes() {
+    for (seed, rope) in [(2001, "nylon-6mm"), (2002, "nylon-12mm")] {
+        let (out, truth) = tie_on(seed, rope, "cross over rope from left\n");
+        assert!(out.failure.is_none(), "seed {seed}: {:?}", out.failure);
+        assert_eq!(truth.as_deref(), Some("U1+ O1+"), "seed {seed} {rope}");
+        assert_eq!(out.final_code.as_deref(), Some("U1+ O1+"));
+        // The preparation, then the statement, each with what was intended and seen.
+        assert_eq!(out.statements.len(), 2);
+        assert_eq!(out.statements[1].intended_code, "U1+ O1+");
+        assert_eq!(out.statements[1].observed_code.as_deref(), Some("U1+ O1+"));
+        assert!(!out.statements[1].attempts.is_empty());
+    }
+}
+
+#[test]
+fn a_cross_under_is_done_in_the_papers_three_steps() {
+    let (out, truth) = tie_on(2003, "nylon-6mm", "cross under rope from right\n");
+    assert!(out.failure.is_none(), "{:?}", out.failure);
+    assert_eq!(truth.as_deref(), Some("O1+ U1+"));
+    let phases: Vec<&str> = out.statements[1]
+        .attempts
+        .iter()
+        .map(|a| a.phase.as_str())
+        .collect();
+    assert!(
+        phases.iter().any(|p| p.starts_with("lay the end beside")),
+        "{phases:?}"
+    );
+    assert!(
+        phases.iter().any(|p| p.starts_with("lift segment")),
+        "{phases:?}"
+    );
+}
