@@ -423,7 +423,7 @@ fn carry_across(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> 
             continue;
         };
         let ns = left_of(c.heading) * side_sign(from);
-        for back in [0.025, 0.05, 0.09, 0.18] {
+        for back in [0.025, 0.05, 0.09] {
             let Some(g) = grasp_end(graph, back) else {
                 continue;
             };
@@ -442,15 +442,26 @@ fn carry_across(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> 
                 0.012,
                 0.25,
             );
-            // The tip goes `back` beyond the hand, which must be past the segment.
-            let pasts: Vec<f64> = [0.45, 0.7]
-                .into_iter()
-                .map(|f| (f * free).min(0.22) - back)
-                .filter(|p| *p >= 0.015)
-                .collect();
-            for past in pasts {
+            // The tip goes `back` beyond the hand, which must be past the segment: straight on
+            // where there is room, or turned along the segment (curled into a small loop)
+            // where there is not.
+            let mut lays: Vec<(f64, f64)> = Vec::new();
+            let turns: &[f64] = if free < 0.2 {
+                &[0.0, 1.0, -1.0]
+            } else {
+                &[0.0]
+            };
+            for &turn in turns {
+                for f in [0.3, 0.45, 0.7] {
+                    let past = (f * free).min(0.22) - back * turn.cos();
+                    if past >= 0.015 && (turn == 0.0 || past + back * turn.cos() < 0.8 * free) {
+                        lays.push((past, turn));
+                    }
+                }
+            }
+            for (past, turn) in lays {
                 let dest = c.point - ns * past;
-                let h = heading(&(-ns));
+                let h = heading(&(-ns)) + turn;
                 let mut paths: Vec<Vec<(P2, f64, f64)>> = Vec::new();
                 if on_from_side {
                     paths.push(vec![(dest, h, 0.0)]);
@@ -471,13 +482,14 @@ fn carry_across(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> 
                         out.push(Candidate {
                             commands: cmds,
                             choice: format!(
-                                "cross at {p:.2} of segment {target}, hold {:.0} cm from the tip, lay it {:.0} cm past, via {} point(s), swing {:+.2}",
+                                "cross at {p:.2} of segment {target}, hold {:.0} cm from the tip, lay it {:.0} cm past turned {:+.0}°, via {} point(s), swing {:+.2}",
                                 back * 100.0,
                                 past * 100.0,
+                                turn.to_degrees(),
                                 path.len(),
                                 path[0].2
                             ),
-                            tip_goal: Some(dest - ns * back),
+                            tip_goal: Some(dest + unit(h) * back),
                             carry_height: None,
                         });
                     }
@@ -498,7 +510,7 @@ fn approach(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
     {
         let ns = left_of(c.heading) * side_sign(from);
         let gap = (tip - c.point).dot(&ns);
-        if (0.01..0.08).contains(&gap) && (tip - c.point).norm() < 0.09 {
+        if (0.005..0.12).contains(&gap) && (tip - c.point).norm() < 0.15 {
             out.push(Candidate {
                 commands: Vec::new(),
                 choice: format!(
@@ -535,12 +547,12 @@ fn approach(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
             0.012,
             0.3,
         );
-        for back in [0.03, 0.05, 0.08] {
+        for back in [0.02, 0.03, 0.05, 0.08] {
             let Some(g) = grasp_end(graph, back) else {
                 continue;
             };
             for gap in [0.025, 0.04] {
-                if gap + back + 0.01 > room {
+                if gap + back > room {
                     continue;
                 }
                 // The tip `gap` from the segment: the hand `back` behind it.
