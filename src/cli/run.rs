@@ -106,18 +106,56 @@ fn load_camera(path: &Option<PathBuf>) -> Result<Camera, CliError> {
     }
 }
 
+/// The centreline of a `--start` rope file, if one is given.
+pub(crate) fn load_start(
+    path: Option<&Path>,
+) -> Result<Option<Vec<crate::geometry::P3>>, CliError> {
+    path.map(|p| {
+        crate::knot::load_rope_file(p)
+            .map(|r| r.centerline)
+            .map_err(|e| CliError::io(e.to_string()))
+    })
+    .transpose()
+}
+
+/// Records one step of a run in the session: the command, its outcome, the image it took (if
+/// any) with its code, and its line traffic.
+fn record_step(
+    s: &mut Session,
+    index: usize,
+    text: String,
+    started: f64,
+    result: &Result<crate::cell::Executed, crate::cell::CellError>,
+) {
+    let ex = result.as_ref().ok();
+    let frame = ex
+        .and_then(|e| e.frame.as_ref())
+        .and_then(|f| s.add_frame(&f.image).ok());
+    let gauss_code = ex
+        .and_then(|e| e.frame.as_ref())
+        .map(|f| f.graph.gauss_code());
+    let _ = s.record(CommandRecord {
+        index,
+        text,
+        clicks: vec![],
+        started,
+        finished: now(),
+        outcome: match result {
+            Ok(_) => "ok".to_string(),
+            Err(e) => format!("error: {e}"),
+        },
+        preview: false,
+        frame,
+        gauss_code,
+        transcript: ex.map(|e| e.transcript.clone()).unwrap_or_default(),
+    });
+}
+
 pub fn run(a: RunArgs) -> Result<(), CliError> {
     let (program, intended) = load_any_program(&a.program)?;
     let mut cell = match &a.port {
         None => {
-            let start = match &a.start {
-                Some(p) => Some(
-                    crate::knot::load_rope_file(p)
-                        .map_err(|e| CliError::io(e.to_string()))?
-                        .centerline,
-                ),
-                None => None,
-            };
+            let start = load_start(a.start.as_deref())?;
             ArmWorkcell::connect_simulated(&SimulatedOptions {
                 seed: a.seed,
                 rope: a.rope.clone(),
@@ -269,28 +307,7 @@ fn tie_all(
         };
         index += 1;
         if let Some(s) = session.as_deref_mut() {
-            let ex = result.as_ref().ok();
-            let frame = ex
-                .and_then(|e| e.frame.as_ref())
-                .and_then(|f| s.add_frame(&f.image).ok());
-            let gauss_code = ex
-                .and_then(|e| e.frame.as_ref())
-                .map(|f| f.graph.gauss_code());
-            let _ = s.record(CommandRecord {
-                index,
-                text: format!("{text}  # line {line}"),
-                clicks: vec![],
-                started,
-                finished: now(),
-                outcome: match result {
-                    Ok(_) => "ok".to_string(),
-                    Err(e) => format!("error: {e}"),
-                },
-                preview: false,
-                frame,
-                gauss_code,
-                transcript: ex.map(|e| e.transcript.clone()).unwrap_or_default(),
-            });
+            record_step(s, index, format!("{text}  # line {line}"), started, result);
         }
         started = now();
     });
@@ -379,30 +396,7 @@ fn run_all(
             }
         };
         if let Some(s) = session.as_deref_mut() {
-            let ex = result.as_ref().ok();
-            let frame = ex
-                .and_then(|e| e.frame.as_ref())
-                .and_then(|f| s.add_frame(&f.image).ok());
-            let gauss_code = ex
-                .and_then(|e| e.frame.as_ref())
-                .map(|f| f.graph.gauss_code());
-            let transcript = ex.map(|e| e.transcript.clone()).unwrap_or_default();
-            let outcome = match result {
-                Ok(_) => "ok".to_string(),
-                Err(e) => format!("error: {e}"),
-            };
-            let _ = s.record(CommandRecord {
-                index,
-                text,
-                clicks: vec![],
-                started,
-                finished: now(),
-                outcome,
-                preview: false,
-                frame,
-                gauss_code,
-                transcript,
-            });
+            record_step(s, index, text, started, result);
         }
         started = now();
     });

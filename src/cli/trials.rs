@@ -86,14 +86,7 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
     for r in &a.ropes {
         crate::sim::RopeSpec::preset(r).map_err(|e| CliError::rejected(e.to_string()))?;
     }
-    let start = match &a.start {
-        Some(p) => Some(
-            crate::knot::load_rope_file(p)
-                .map_err(|e| CliError::io(e.to_string()))?
-                .centerline,
-        ),
-        None => None,
-    };
+    let start = super::run::load_start(a.start.as_deref())?;
     let mut tallies: BTreeMap<String, Tally> = BTreeMap::new();
     let mut rows = Vec::new();
     for rope in &a.ropes {
