@@ -523,7 +523,9 @@ fn approach(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
         }
     }
     let last = graph.segments.len().saturating_sub(1);
-    let end_arc = graph.segments[last].start_arc_length;
+    let Some(end_arc) = graph.segments.get(last).map(|s| s.start_arc_length) else {
+        return out;
+    };
     let same = target == last;
     for p in [0.5, 0.35, 0.65, 0.2, 0.8, 0.1, 0.9] {
         let p = if same { p * 0.6 } else { p };
