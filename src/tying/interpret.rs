@@ -409,7 +409,6 @@ fn rank_these(
 ) -> Result<Vec<Scored>, String> {
     let belief = belief_world(observed, &model.cell).map_err(|e| e.to_string())?;
     let state = cell.arm_state();
-    let cands: Vec<Candidate> = cands;
     if cands.is_empty() {
         return Err(format!(
             "no candidate for `{}` on this rope",

@@ -37,7 +37,7 @@ fn in_view(p: &P2) -> bool {
 pub enum PhaseKind {
     /// Draw the free end into the middle of the working area.
     Prepare,
-    /// Carry the end across segment `target` on `layer`'s side... (over: the whole crossing).
+    /// Carry the end over segment `target`, coming from the `from` side (one phase).
     CrossOver { from: Side, target: usize },
     /// Cross under, step 1: lay the end beside `target` on the `from` side, pointing at it.
     UnderApproach { from: Side, target: usize },
@@ -272,6 +272,26 @@ fn moves_through(
     Some(out)
 }
 
+/// A candidate that grasps with `grasp` and carries the held point along `path`, if every
+/// waypoint is in view and the moves can be written against the graph.
+fn along_path(
+    graph: &KnotGraph,
+    grasp: &Command,
+    path: &[(P2, f64, f64)],
+    choice: String,
+    tip_goal: P2,
+) -> Option<Candidate> {
+    if path.iter().any(|(q, _, _)| !in_view(q)) {
+        return None;
+    }
+    Some(Candidate {
+        commands: moves_through(graph, grasp, path)?,
+        choice,
+        tip_goal: Some(tip_goal),
+        carry_height: None,
+    })
+}
+
 /// Candidates for undoing an attempt that went wrong: take the rope at the point nearest where
 /// the attempt laid it down and carry it back the way it came, to where it was grasped.
 /// `before` is the graph the attempt's commands were bound to; `now` the rope as it lies.
@@ -347,7 +367,7 @@ fn base_candidates(kind: &PhaseKind, graph: &KnotGraph) -> Vec<Candidate> {
         PhaseKind::CrossOver { from, target } => carry_across(graph, from, target),
         PhaseKind::UnderApproach { from, target } => approach(graph, from, target),
         PhaseKind::UnderLift { from, target } => lift(graph, from, target),
-        PhaseKind::UnderPull { from, target } => pull(graph, from, target),
+        PhaseKind::UnderPull { .. } => pull(graph),
         PhaseKind::Lengthen { fraction } => lengthen(graph, fraction),
         PhaseKind::Extend { amount, curving } => extend(graph, amount, curving),
     }
@@ -475,24 +495,15 @@ fn carry_across(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> 
                     }
                 }
                 for path in paths {
-                    if path.iter().any(|(q, _, _)| !in_view(q)) {
-                        continue;
-                    }
-                    if let Some(cmds) = moves_through(graph, &g, &path) {
-                        out.push(Candidate {
-                            commands: cmds,
-                            choice: format!(
-                                "cross at {p:.2} of segment {target}, hold {:.0} cm from the tip, lay it {:.0} cm past turned {:+.0}°, via {} point(s), swing {:+.2}",
-                                back * 100.0,
-                                past * 100.0,
-                                turn.to_degrees(),
-                                path.len(),
-                                path[0].2
-                            ),
-                            tip_goal: Some(dest + unit(h) * back),
-                            carry_height: None,
-                        });
-                    }
+                    let choice = format!(
+                        "cross at {p:.2} of segment {target}, hold {:.0} cm from the tip, lay it {:.0} cm past turned {:+.0}°, via {} point(s), swing {:+.2}",
+                        back * 100.0,
+                        past * 100.0,
+                        turn.to_degrees(),
+                        path.len(),
+                        path[0].2
+                    );
+                    out.extend(along_path(graph, &g, &path, choice, dest + unit(h) * back));
                 }
             }
         }
@@ -567,22 +578,13 @@ fn approach(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
                         (dest, h, 0.0),
                     ],
                 ] {
-                    if path.iter().any(|(q, _, _)| !in_view(q)) {
-                        continue;
-                    }
-                    if let Some(cmds) = moves_through(graph, &g, &path) {
-                        out.push(Candidate {
-                            commands: cmds,
-                            choice: format!(
-                                "lay the tip {:.0} cm beside {p:.2} of segment {target}, held {:.0} cm back, {} move(s)",
-                                gap * 100.0,
-                                back * 100.0,
-                                path.len()
-                            ),
-                            tip_goal: Some(c.point + ns * gap),
-                            carry_height: None,
-                        });
-                    }
+                    let choice = format!(
+                        "lay the tip {:.0} cm beside {p:.2} of segment {target}, held {:.0} cm back, {} move(s)",
+                        gap * 100.0,
+                        back * 100.0,
+                        path.len()
+                    );
+                    out.extend(along_path(graph, &g, &path, choice, c.point + ns * gap));
                 }
             }
         }
@@ -668,16 +670,15 @@ fn lift(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
 /// The lowest carry height a lift is tried at (m).
 pub const LOW_CARRY_M: f64 = 0.05;
 
-fn pull(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
-    // After the lift the crossed segment's number has moved: it is the one the end now
-    // passes under, i.e. the segment before the end's passage; find it by the tip's side.
+/// Pulls the end on along its own heading: after the approach it points across the lifted
+/// segment, so straight on is out through the mouth of the lifted bight.
+fn pull(graph: &KnotGraph) -> Vec<Candidate> {
     let mut out = Vec::new();
     let tip = top(&graph.free_end());
     let last = graph.segments.len().saturating_sub(1);
     let Some(g_tip) = on_segment(graph, last, 1.0) else {
         return out;
     };
-    let _ = (from, target);
     let h = g_tip.heading;
     for back in [0.02, 0.035] {
         let Some(g) = grasp_end(graph, back) else {
