@@ -15,7 +15,7 @@ use crate::robot::controller::{ControllerOptions, SimController, SimHandle};
 use crate::robot::kinematics::{Config, Puma560, QR};
 use crate::robot::port::open_serial;
 use crate::robot::val2::Trans;
-use crate::sim::{RenderOptions, Renderer, RopeSpec, StartOptions, World};
+use crate::sim::{Feed, RenderOptions, Renderer, RopeSpec, StartOptions, World};
 use crate::vision::{Calibration, DepthMap};
 use serialport::SerialPort;
 use std::path::PathBuf;
@@ -193,6 +193,11 @@ impl ArmWorkcell {
             Some(path) => {
                 let table = crate::sim::Table::for_camera(&o.camera, 0.025);
                 let mut w = World::new(spec, path, None, table, true).map_err(cell_err)?;
+                // Laid from a file, the standing end gives rope along its first segment.
+                w.feed = (path[1] - path[0]).xy().try_normalize(1e-9).map(|d| Feed {
+                    direction: [d.x, d.y],
+                    left: crate::sim::FEED_RESERVE_M,
+                });
                 w.settle();
                 w
             }
@@ -203,6 +208,7 @@ impl ArmWorkcell {
         world.set_gripper_pose(world.gripper.pose);
         let description = crate::tying::CellDescription {
             clamp: world.anchor.map(P3::from),
+            feed: world.feed,
             table: world.table,
             rope: nominal,
         };
@@ -325,6 +331,8 @@ impl ArmWorkcell {
         });
         Ok(crate::tying::CellDescription {
             clamp,
+            // A real cell's operator says how the standing end is held; unsaid, it is fast.
+            feed: None,
             table: crate::sim::Table::for_camera(&self.camera, 0.4),
             rope: spec,
         })

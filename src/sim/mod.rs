@@ -34,7 +34,9 @@ pub use gripper::{Gripper, GripperPose};
 pub use presets::{PRESET_NAMES, RopeSpec};
 pub use render::{Frame, RenderOptions, Renderer};
 pub use rope::Rope;
-pub use world::{Edge, PassThrough, SimParams, SimStats, StartOptions, Table, World};
+pub use world::{
+    Edge, FEED_RESERVE_M, Feed, PassThrough, SimParams, SimStats, StartOptions, Table, World,
+};
 
 /// The camera the renderer uses: the one type shared with vision.
 pub mod camera {

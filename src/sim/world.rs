@@ -193,6 +193,8 @@ pub struct World {
     pub gripper: Gripper,
     /// Where particle 0 (the standing end) is pinned, if it is.
     pub anchor: Option<V3>,
+    /// How the pinned standing end gives rope when pulled, if it does (see [`Feed`]).
+    pub feed: Option<Feed>,
     pub params: SimParams,
     /// Simulated time (s).
     pub time: f64,
@@ -261,6 +263,7 @@ impl World {
             target: gripper.pose,
             gripper,
             anchor,
+            feed: None,
             params: SimParams::default(),
             time: 0.0,
             stats: SimStats::default(),
@@ -278,6 +281,13 @@ impl World {
             table = Table::for_camera(&opts.camera, m);
         }
         let mut w = World::new(spec, &path, opts.segments, table, true)?;
+        let inward = (path[1] - path[0]).xy();
+        if let Some(d) = inward.try_normalize(1e-9) {
+            w.feed = Some(Feed {
+                direction: [d.x, d.y],
+                left: FEED_RESERVE_M,
+            });
+        }
         if opts.settle {
             w.settle();
         }
@@ -531,6 +541,7 @@ impl World {
             rope.solve_stretch_direct();
             rope.solve_stretch_direct();
         }
+        self.feed_standing_end();
         self.lift_onto_table();
         self.finish_contacts();
         if self.slip_if_taut() {
@@ -684,6 +695,63 @@ impl World {
             rope.w[i] = rope.w_free;
         }
         !loose.is_empty()
+    }
+
+    /// The standing end gives rope ([`Feed`]). A pull is rope from the pin pulled long: by the
+    /// hand (any segment between the pin and the held rope 0.1 % long: rope the table's
+    /// friction holds in between is then pulled off it, since the hand's pull is far beyond
+    /// friction's), or by rope dragged from the pin's side (a run from the pin's first
+    /// segment). The pin moves toward the table by the rope's over-length there (divided by
+    /// how squarely the rope leaves the pin along the feed line, so rope leaving it at an
+    /// angle is still given what it needs), at most what is left, and the length is solved
+    /// again. At rest the solve leaves rope within micrometres of its length, under the
+    /// thresholds, so nothing creeps out.
+    fn feed_standing_end(&mut self) {
+        let (Some(anchor), Some(feed)) = (self.anchor, self.feed) else {
+            return;
+        };
+        if feed.left <= 0.0 {
+            return;
+        }
+        let l = self.rope.rest;
+        let over = |x: &[V3], k: usize| (x[k + 1] - x[k]).norm() - l;
+        let hand = self.gripper.held.iter().map(|h| h.0).min().unwrap_or(0);
+        let pulled_by_hand = (0..hand).any(|k| over(&self.rope.x, k) > 1e-3 * l);
+        if pulled_by_hand {
+            for i in 1..hand {
+                if self.stuck[i] {
+                    self.stuck[i] = false;
+                    self.rope.w[i] = self.rope.w_free;
+                    self.stats.releases += 1;
+                }
+            }
+            self.rope.solve_stretch_direct();
+        }
+        let x = &self.rope.x;
+        let pull: f64 = if pulled_by_hand {
+            (0..hand).map(|k| over(x, k).max(0.0)).sum()
+        } else if over(x, 0) > 1e-3 * l {
+            (0..x.len() - 1)
+                .map(|k| over(x, k))
+                .take_while(|o| *o > 5e-4 * l)
+                .sum()
+        } else {
+            return;
+        };
+        let dir = V3::new(feed.direction[0], feed.direction[1], 0.0);
+        let leaving = (x[1] - x[0])
+            .try_normalize(1e-12)
+            .map_or(1.0, |d| d.dot(&dir));
+        let give = (pull / leaving.max(0.3)).min(feed.left);
+        let to = anchor + dir * give;
+        self.anchor = Some(to);
+        self.rope.x[0] = to;
+        self.feed = Some(Feed {
+            left: feed.left - give,
+            ..feed
+        });
+        self.rope.solve_stretch_direct();
+        self.rope.solve_stretch_direct();
     }
 
     /// A rope pulled taut (against the pinned end, or a knot pulled too hard) cannot stretch:
@@ -999,6 +1067,25 @@ fn random_path(
     }
     Err(SimError::NoStartState { seed })
 }
+
+/// How the standing end gives rope: as the paper's rope trailed off the table and out of
+/// view, the cell's rope runs off the table's edge from a reserve below it, and rope pulled
+/// taut from the table is drawn over the edge (the hanging rope weighs a few grams: a pull
+/// that lifts or drags rope on the table draws it). Modelled by the pin, out of view, moving
+/// along the line the rope leaves the table by, toward the table, by what the rope from it is
+/// pulled long, until the reserve is used up.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Feed {
+    /// Unit vector in the table plane, from the pin toward the table (x, y).
+    pub direction: [f64; 2],
+    /// Rope still to give (m).
+    pub left: f64,
+}
+
+/// The rope the standing end gives (m): the pin starts 4.5 cm outside the camera's view and
+/// stops 1.5 cm outside it, so the standing end never comes into view (the camera drawn by the
+/// reality gap is off by up to a centimetre) and vision still finds the rope at the border.
+pub const FEED_RESERVE_M: f64 = 0.03;
 
 #[cfg(test)]
 mod tests {

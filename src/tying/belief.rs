@@ -8,7 +8,7 @@
 
 use crate::geometry::P3;
 use crate::knot::KnotGraph;
-use crate::sim::{RopeSpec, Table, World};
+use crate::sim::{Feed, RopeSpec, Table, World};
 
 /// What the planner knows of the cell besides its images: set-up facts a real cell's operator
 /// would measure once (where the standing end is clamped, the table's extent, the rope bought).
@@ -16,6 +16,10 @@ use crate::sim::{RopeSpec, Table, World};
 pub struct CellDescription {
     /// Where the standing end is clamped (table frame, m), if it is.
     pub clamp: Option<P3>,
+    /// How the clamped end gives rope when pulled (the line it is drawn in along and the
+    /// reserve), if it does. The belief takes the whole reserve as still there: what was
+    /// drawn already is not seen.
+    pub feed: Option<Feed>,
     /// The table top the rope lies on.
     pub table: Table,
     /// The rope as bought: the preset, not the rope as it happens to be today.
@@ -108,6 +112,7 @@ fn belief_world_with(
         cell.clamp.is_some(),
     )
     .map_err(|e| BeliefError::Model(e.to_string()))?;
+    w.feed = cell.feed.filter(|_| cell.clamp.is_some());
     // As long as a prediction settles its end state: a belief that would come apart at
     // rest shows it here, not in the first candidate's outcome.
     w.settle_for(3.0);
@@ -122,6 +127,7 @@ mod tests {
     fn cell() -> CellDescription {
         CellDescription {
             clamp: Some(P3::new(-0.5, 0.0, 0.003)),
+            feed: None,
             table: Table::for_camera(&Camera::default(), 0.4),
             rope: RopeSpec::preset("nylon-6mm").unwrap(),
         }

@@ -866,11 +866,14 @@ fn debug_picture(
         .iter()
         .take(12)
         .map(|s| {
+            let stats = s.prediction.as_ref().map(|p| &p.world.stats);
             format!(
-                "{:?} {:?} {}",
+                "{:?} {:?} {} | slips {} jams {}",
                 s.score,
                 s.prediction.as_ref().and_then(|p| p.gauss_code()),
-                s.candidate.choice
+                s.candidate.choice,
+                stats.map_or(0, |t| t.slips),
+                stats.map_or(0, |t| t.jams),
             )
         })
         .collect();
