@@ -194,10 +194,7 @@ impl ArmWorkcell {
                 let table = crate::sim::Table::for_camera(&o.camera, 0.025);
                 let mut w = World::new(spec, path, None, table, true).map_err(cell_err)?;
                 // Laid from a file, the standing end gives rope along its first segment.
-                w.feed = (path[1] - path[0]).xy().try_normalize(1e-9).map(|d| Feed {
-                    direction: [d.x, d.y],
-                    left: crate::sim::FEED_RESERVE_M,
-                });
+                w.feed = Feed::along_first_segment(path);
                 w.settle();
                 w
             }

@@ -281,13 +281,7 @@ impl World {
             table = Table::for_camera(&opts.camera, m);
         }
         let mut w = World::new(spec, &path, opts.segments, table, true)?;
-        let inward = (path[1] - path[0]).xy();
-        if let Some(d) = inward.try_normalize(1e-9) {
-            w.feed = Some(Feed {
-                direction: [d.x, d.y],
-                left: FEED_RESERVE_M,
-            });
-        }
+        w.feed = Feed::along_first_segment(&path);
         if opts.settle {
             w.settle();
         }
@@ -1080,6 +1074,19 @@ pub struct Feed {
     pub direction: [f64; 2],
     /// Rope still to give (m).
     pub left: f64,
+}
+
+impl Feed {
+    /// The cell's feed for a rope laid along `path` from its pin: drawn in along the path's
+    /// first segment, with the whole reserve ([`FEED_RESERVE_M`]). None for a path whose first
+    /// two points coincide in the table plane.
+    pub fn along_first_segment(path: &[P3]) -> Option<Feed> {
+        let d = (path.get(1)? - path.first()?).xy().try_normalize(1e-9)?;
+        Some(Feed {
+            direction: [d.x, d.y],
+            left: FEED_RESERVE_M,
+        })
+    }
 }
 
 /// The rope the standing end gives (m): the pin starts 4.5 cm outside the camera's view and
