@@ -5,7 +5,7 @@
 
 use super::belief::{CellDescription, belief_world};
 use super::predict::{PlannerModel, Prediction, plannable, predict, tip};
-use super::realise::{Candidate, PhaseKind, candidates, cross_phases, in_reach};
+use super::realise::{Candidate, PhaseKind, candidates, cross_phases, end_beside, in_reach};
 use crate::cell::{ArmWorkcell, CellError, Workcell};
 use crate::geometry::top;
 use crate::knot::KnotGraph;
@@ -59,6 +59,9 @@ pub enum TieFailure {
     VisionUnsure { why: String },
     /// The arm or the line refused (reach, limits, the workspace, a controller error).
     Cell { why: String },
+    /// A cross under's approach ran, but the end does not lie beside the segment to be
+    /// lifted over it (the code cannot tell: it is the same before and after).
+    EndNotPlaced { segment: usize },
 }
 
 impl TieFailure {
@@ -72,6 +75,7 @@ impl TieFailure {
             TieFailure::CrossingPulledOut => "an earlier crossing pulled out",
             TieFailure::VisionUnsure { .. } => "vision unsure",
             TieFailure::Cell { .. } => "arm or line refused",
+            TieFailure::EndNotPlaced { .. } => "end not laid beside the segment",
         }
     }
 
@@ -98,6 +102,10 @@ impl std::fmt::Display for TieFailure {
             }
             TieFailure::VisionUnsure { why } => write!(f, "vision unsure: {why}"),
             TieFailure::Cell { why } => write!(f, "the arm or line refused: {why}"),
+            TieFailure::EndNotPlaced { segment } => write!(
+                f,
+                "the end was not laid beside segment {segment}, on the side it is to pass under from"
+            ),
             other => f.write_str(other.kind()),
         }
     }
@@ -301,6 +309,12 @@ fn score(
 ) -> Option<f64> {
     let g = p.graph.as_ref()?;
     if g.gauss_code() != target || !stays_in_view(g) {
+        return None;
+    }
+    // An approach is done only with the end beside the segment, as it is judged when run.
+    if let PhaseKind::UnderApproach { from, target } = *kind
+        && end_beside(g, from, target).is_none()
+    {
         return None;
     }
     let t = tip(g);
@@ -1210,11 +1224,26 @@ fn run_statement(
                 *fresh = Some(now.clone());
                 attempt.observed_code = Some(code.clone());
                 rep.observed_code = Some(code.clone());
-                let done = code == target;
+                let misplaced = match *kind {
+                    PhaseKind::UnderApproach {
+                        from,
+                        target: segment,
+                    } => end_beside(&now, from, segment)
+                        .is_none()
+                        .then_some(TieFailure::EndNotPlaced { segment }),
+                    _ => None,
+                };
+                let done = code == target && misplaced.is_none();
+                let failure = || {
+                    misplaced
+                        .clone()
+                        .filter(|_| code == target)
+                        .unwrap_or_else(|| TieFailure::classify(from_code, target, &code))
+                };
                 attempt.outcome = if done {
                     "as intended".into()
                 } else {
-                    TieFailure::classify(from_code, target, &code).to_string()
+                    failure().to_string()
                 };
                 report(TieEvent::Attempt {
                     line,
@@ -1254,7 +1283,7 @@ fn run_statement(
                         continue;
                     }
                 }
-                return Err(TieFailure::classify(from_code, target, &code));
+                return Err(failure());
             }
             i += 1;
         }

@@ -548,25 +548,19 @@ fn carry_across(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> 
 
 fn approach(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
     let mut out = Vec::new();
-    // Where the end already lies beside the segment on the `from` side, pointing at it, the
-    // best approach may be none: the lift can be made over it as it lies.
+    // Where the end already lies beside the segment on the `from` side, the best approach
+    // may be none: the lift can be made over it as it lies.
     let tip = top(&graph.free_end());
-    if let Some(p) = nearest_proportion(graph, target, &tip)
-        && let Some(c) = on_segment(graph, target, p)
-    {
-        let ns = left_of(c.heading) * side_sign(from);
-        let gap = (tip - c.point).dot(&ns);
-        if (0.005..0.12).contains(&gap) && (tip - c.point).norm() < 0.15 {
-            out.push(Candidate {
-                commands: Vec::new(),
-                choice: format!(
-                    "leave the end where it lies, {:.0} cm beside segment {target}",
-                    gap * 100.0
-                ),
-                tip_goal: Some(tip),
-                carry_height: None,
-            });
-        }
+    if let Some(gap) = end_beside(graph, from, target) {
+        out.push(Candidate {
+            commands: Vec::new(),
+            choice: format!(
+                "leave the end where it lies, {:.0} cm beside segment {target}",
+                gap * 100.0
+            ),
+            tip_goal: Some(tip),
+            carry_height: None,
+        });
     }
     let last = graph.segments.len().saturating_sub(1);
     let Some(end_arc) = graph.segments.get(last).map(|s| s.start_arc_length) else {
@@ -625,6 +619,17 @@ fn approach(graph: &KnotGraph, from: Side, target: usize) -> Vec<Candidate> {
         }
     }
     out
+}
+
+/// How far the free end lies beside segment `target` on its `from` side (m), where it lies
+/// there for a lift to be made over it: its nearest point of the segment within 15 cm, and
+/// on that side by 0.5–12 cm. What an approach must leave (and is checked for after it ran:
+/// the code cannot tell it).
+pub fn end_beside(graph: &KnotGraph, from: Side, target: usize) -> Option<f64> {
+    let tip = top(&graph.free_end());
+    let c = on_segment(graph, target, nearest_proportion(graph, target, &tip)?)?;
+    let gap = (tip - c.point).dot(&(left_of(c.heading) * side_sign(from)));
+    ((0.005..0.12).contains(&gap) && (tip - c.point).norm() < 0.15).then_some(gap)
 }
 
 /// The point of segment `target` nearest `q`, as a proportion. Where the segment is the last
@@ -804,6 +809,29 @@ mod tests {
             .map(|i| P3::new(-0.3 + 0.006 * i as f64, -0.05, 0.003))
             .collect();
         KnotGraph::from_centerline(&pts).unwrap()
+    }
+
+    /// A rope along +x that turns back on a 1.5 cm bend and runs back 3 cm to its left.
+    fn hooked() -> KnotGraph {
+        let mut pts: Vec<P3> = (0..=100)
+            .map(|i| P3::new(-0.4 + 0.005 * i as f64, 0.0, 0.003))
+            .collect();
+        pts.extend((1..20).map(|k| {
+            let a = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 20.0;
+            P3::new(0.1 + 0.015 * a.cos(), 0.015 + 0.015 * a.sin(), 0.003)
+        }));
+        pts.extend((0..=60).map(|i| P3::new(0.1 - 0.005 * i as f64, 0.03, 0.003)));
+        KnotGraph::from_centerline(&pts).unwrap()
+    }
+
+    #[test]
+    fn an_end_lying_beside_a_segment_is_told_by_its_side() {
+        let g = hooked();
+        assert!(g.crossings.is_empty(), "{}", g.gauss_code());
+        let gap = end_beside(&g, Side::Left, 0).expect("the end lies on the left");
+        assert!((gap - 0.03).abs() < 0.005, "{gap}");
+        assert_eq!(end_beside(&g, Side::Right, 0), None);
+        assert_eq!(end_beside(&straight(), Side::Left, 0), None);
     }
 
     #[test]
