@@ -878,7 +878,7 @@ fn debug_picture(
     let _ = img.save(dir.join(name));
     let text: Vec<String> = ranked
         .iter()
-        .take(12)
+        .take(60)
         .map(|s| {
             let stats = s.prediction.as_ref().map(|p| &p.world.stats);
             format!(
