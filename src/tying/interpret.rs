@@ -881,13 +881,23 @@ fn debug_picture(
         .take(60)
         .map(|s| {
             let stats = s.prediction.as_ref().map(|p| &p.world.stats);
+            let end = s
+                .prediction
+                .as_ref()
+                .and_then(|p| p.graph.as_ref())
+                .map(tip);
+            let goal = s.candidate.tip_goal;
+            let to_mm =
+                |t: crate::geometry::P2| ((t.x * 1e3).round() / 1e3, (t.y * 1e3).round() / 1e3);
             format!(
-                "{:?} {:?} {} | slips {} jams {}",
+                "{:?} {:?} {} | slips {} jams {} | tip {:?} goal {:?}",
                 s.score,
                 s.prediction.as_ref().and_then(|p| p.gauss_code()),
                 s.candidate.choice,
                 stats.map_or(0, |t| t.slips),
                 stats.map_or(0, |t| t.jams),
+                end.map(to_mm),
+                goal.map(to_mm),
             )
         })
         .collect();
