@@ -312,8 +312,11 @@ fn score(
         return None;
     }
     // An approach is done only with the end beside the segment, as it is judged when run.
-    if let PhaseKind::UnderApproach { from, target } = *kind
-        && end_beside(g, from, target).is_none()
+    if let PhaseKind::UnderApproach {
+        from,
+        target: segment,
+    } = *kind
+        && end_beside(g, from, segment).is_none()
     {
         return None;
     }
