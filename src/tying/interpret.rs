@@ -186,6 +186,11 @@ pub(super) struct Scored {
     /// Why the candidate could not be planned, when it could not.
     pub unplannable: Option<String>,
     pub score: Option<f64>,
+    /// Why a predicted candidate will not do, when it will not.
+    pub rejected: Option<&'static str>,
+    /// How many of the sampled candidates of the phase after were predicted to work on this
+    /// one's outcome (and how many were sampled), where that was looked at.
+    pub ahead: Option<(usize, usize)>,
 }
 
 /// A cross under's end lying at least this far past its new crossing needs no pull (m).
@@ -207,7 +212,7 @@ pub(super) fn phase_not_needed(kind: &PhaseKind, observed: &KnotGraph, target: &
                     .last()
                     .is_some_and(|s| s.length() >= PULL_UNLESS_M)
         }
-        PhaseKind::Lengthen { fraction } => {
+        PhaseKind::Lengthen { fraction, .. } => {
             let (tail, need) = super::realise::tail_and_need(observed, *fraction);
             tail >= LENGTHEN_UNLESS * need
         }
@@ -253,7 +258,7 @@ fn execute_candidate(
     result
 }
 
-/// The phase's intended code and the code it starts from.
+/// The code a phase starts from and the code it is meant to give.
 pub(super) fn phase_codes<'a>(
     kind: &PhaseKind,
     before: &'a str,
@@ -269,7 +274,7 @@ pub(super) fn phase_codes<'a>(
 }
 
 /// What the statements still to come need of the rope a phase leaves (pass 1 knows).
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default, PartialEq)]
 pub(super) struct Needs {
     /// The part of the rope they need beyond the end's last crossing.
     pub tail: f64,
@@ -278,6 +283,11 @@ pub(super) struct Needs {
     /// The next statement's first phase: what the rope this statement leaves must let the arm
     /// do next.
     pub next_phase: Option<PhaseKind>,
+    /// The code the next statement's first phase should give.
+    pub next_code: Option<String>,
+    /// The code this statement should give (what a cross under's lift is judged by, when its
+    /// approach is ranked).
+    pub after: String,
 }
 
 /// How much of segment `seg` the arm can work at (m): the length of it lying in reach and at
@@ -298,7 +308,8 @@ fn workable_length(g: &KnotGraph, seg: usize) -> f64 {
         .sum()
 }
 
-/// How good a predicted outcome is; None where it is not the phase's intended code.
+/// How good a predicted outcome is; why it will not do where it will not (not the phase's
+/// intended code, off the table, …).
 fn score(
     kind: &PhaseKind,
     target: &str,
@@ -306,10 +317,13 @@ fn score(
     observed: &KnotGraph,
     c: &Candidate,
     p: &Prediction,
-) -> Option<f64> {
-    let g = p.graph.as_ref()?;
-    if g.gauss_code() != target || !stays_in_view(g) {
-        return None;
+) -> Result<f64, &'static str> {
+    let g = p.graph.as_ref().ok_or("degenerate rope")?;
+    if g.gauss_code() != target {
+        return Err("not the intended code");
+    }
+    if !stays_in_view(g) {
+        return Err("rope off the table or out of view");
     }
     // An approach is done only with the end beside the segment, as it is judged when run.
     if let PhaseKind::UnderApproach {
@@ -318,7 +332,7 @@ fn score(
     } = *kind
         && end_beside(g, from, segment).is_none()
     {
-        return None;
+        return Err("end not beside the segment");
     }
     let t = tip(g);
     let mut s = 1.0;
@@ -432,7 +446,7 @@ fn score(
         PhaseKind::Lengthen { .. } | PhaseKind::UnderPull { .. }
     ) && smallest_loop(g) < MIN_LOOP_M.min(smallest_loop(observed)) - 0.01
     {
-        return None;
+        return Err("a loop pulled too small");
     }
     // Loops kept open, so later statements can pass the end through them: each crossing's
     // loop (the rope between its two passages) scored by its roundness, 4πA/P².
@@ -447,7 +461,7 @@ fn score(
         let inside = pts.iter().filter(|p| in_reach(&top(p))).count();
         s += inside as f64 / pts.len().max(1) as f64;
     }
-    Some(s)
+    Ok(s)
 }
 
 /// Whether the predicted rope lies on the table in the camera's view (but for the few
@@ -613,14 +627,16 @@ fn rank_these(
                                 Ok(p) => (Some(p), None),
                                 Err(e) => (None, Some(e.to_string())),
                             };
-                            let s = p
+                            let judged = p
                                 .as_ref()
-                                .and_then(|p| score(kind, target, needs, observed, c, p));
+                                .map(|p| score(kind, target, needs, observed, c, p));
                             Scored {
                                 candidate: c.clone(),
                                 prediction: p,
                                 unplannable,
-                                score: s,
+                                score: judged.and_then(|j| j.ok()),
+                                rejected: judged.and_then(|j| j.err()),
+                                ahead: None,
                             }
                         })
                         .collect::<Vec<_>>()
@@ -662,13 +678,10 @@ fn rank_these(
                 };
             }
         }
-        let k = top.len();
-        scored[..k].sort_by(|a, b| {
-            b.score
-                .unwrap_or(f64::NEG_INFINITY)
-                .total_cmp(&a.score.unwrap_or(f64::NEG_INFINITY))
-        });
+        // The whole list: one that leaves nothing plannable sinks below ones not checked.
+        sort_best_first(&mut scored);
     }
+    look_ahead(model, kind, needs, &mut scored, threads);
     // The best few, predicted again on ropes grippier and stiffer, or slipperier and softer,
     // than the preset: each variant that fails costs a candidate more than any margin.
     let checked = scored
@@ -704,7 +717,9 @@ fn rank_these(
                                 let ok =
                                     predict(&with_carry(m, c), b, observed, state, &c.commands)
                                         .ok()
-                                        .and_then(|p| score(kind, target, needs, observed, c, &p))
+                                        .and_then(|p| {
+                                            score(kind, target, needs, observed, c, &p).ok()
+                                        })
                                         .is_some();
                                 (i, !ok)
                             })
@@ -729,6 +744,125 @@ fn rank_these(
         });
     }
     Ok(scored)
+}
+
+/// How many of the best candidates are judged by what the phase after them can do.
+const LOOK_AHEAD_CHECKED: usize = 4;
+/// How many of the following phase's candidates are predicted on each one's outcome.
+const LOOK_AHEAD_SAMPLE: usize = 12;
+
+/// The phase after `kind` and the code it should give, when known: a cross under's lift after
+/// its approach; otherwise the next statement's first phase.
+fn follow_with_code(kind: &PhaseKind, needs: &Needs) -> Option<(PhaseKind, String)> {
+    let next = follow_phase(kind, needs)?;
+    match kind {
+        PhaseKind::UnderApproach { .. } => Some((next, needs.after.clone())),
+        _ => Some((next, needs.next_code.clone()?)),
+    }
+}
+
+/// Judges the best few candidates by the rope they leave for the phase after them: a sample
+/// of that phase's candidates is predicted from each one's predicted outcome, and the ones
+/// that leave a rope nothing works on next lose to the ones that leave some way on. A crossing
+/// made so that the next cannot be (a loop pulled small, the end laid pointing away) is a
+/// dead end the phase's own score does not see.
+fn look_ahead(
+    model: &PlannerModel,
+    kind: &PhaseKind,
+    needs: &Needs,
+    scored: &mut [Scored],
+    threads: usize,
+) {
+    let Some((next, code)) = follow_with_code(kind, needs) else {
+        return;
+    };
+    // Rounds: the best four not yet judged are judged and the list sorted again, until the
+    // best four have all been judged (a candidate that leaves nothing workable sinks below
+    // ones not yet looked at, which are then looked at in turn).
+    for _round in 0..LOOK_AHEAD_ROUNDS {
+        let top: Vec<usize> = (0..scored.len().min(LOOK_AHEAD_CHECKED))
+            .filter(|&i| scored[i].score.is_some() && scored[i].ahead.is_none())
+            .collect();
+        if top.is_empty() {
+            return;
+        }
+        let mut jobs: Vec<(usize, Candidate)> = Vec::new();
+        for &i in &top {
+            let Some(g) = scored[i].prediction.as_ref().and_then(|p| p.graph.as_ref()) else {
+                continue;
+            };
+            let all = candidates(&next, g);
+            let stride = all.len().div_ceil(LOOK_AHEAD_SAMPLE).max(1);
+            jobs.extend(all.into_iter().step_by(stride).map(|c| (i, c)));
+        }
+        let chunk = jobs.len().div_ceil(threads.max(1)).max(1);
+        let results: Vec<(usize, bool)> = std::thread::scope(|sc| {
+            let handles: Vec<_> = jobs
+                .chunks(chunk)
+                .map(|part| {
+                    let (scored, next, code) = (&*scored, &next, &code);
+                    sc.spawn(move || {
+                        part.iter()
+                            .map(|(i, c)| (*i, works_after(model, &scored[*i], next, code, c)))
+                            .collect::<Vec<_>>()
+                    })
+                })
+                .collect();
+            handles
+                .into_iter()
+                .flat_map(|h| h.join().unwrap_or_default())
+                .collect()
+        });
+        for &i in &top {
+            let n = results.iter().filter(|(j, ok)| *j == i && *ok).count();
+            let sampled = results.iter().filter(|(j, _)| *j == i).count();
+            scored[i].ahead = Some((n, sampled));
+            if let Some(s) = scored[i].score.as_mut() {
+                *s += if n == 0 {
+                    -1.5
+                } else {
+                    (n.min(3) as f64) / 3.0
+                };
+            }
+        }
+        sort_best_first(scored);
+    }
+}
+
+/// How many times the best few are judged by the phase after them.
+const LOOK_AHEAD_ROUNDS: usize = 3;
+
+/// Whether candidate `c` of the phase after is predicted to give `code` on the rope `s` is
+/// predicted to leave.
+fn works_after(
+    model: &PlannerModel,
+    s: &Scored,
+    next: &PhaseKind,
+    code: &str,
+    c: &Candidate,
+) -> bool {
+    let Some(p) = s.prediction.as_ref() else {
+        return false;
+    };
+    let Some(g) = p.graph.as_ref() else {
+        return false;
+    };
+    if c.commands.is_empty() {
+        return g.gauss_code() == code;
+    }
+    predict(&with_carry(model, c), &p.world, g, &p.state, &c.commands)
+        .ok()
+        .and_then(|q| score(next, code, &Needs::default(), g, c, &q).ok())
+        .is_some()
+}
+
+/// Sorts scored candidates best first, the unworkable last (stable: ties keep their order).
+fn sort_best_first(scored: &mut [Scored]) {
+    scored.sort_by(|a, b| {
+        b.score
+            .unwrap_or(f64::NEG_INFINITY)
+            .total_cmp(&a.score.unwrap_or(f64::NEG_INFINITY))
+    });
 }
 
 /// Runs a compiled segment-level program closed-loop on `cell`.
@@ -852,6 +986,7 @@ pub(super) fn predicted_histogram(ranked: &[Scored]) -> String {
 /// expected.
 fn debug_picture(
     cell: &ArmWorkcell,
+    observed: &KnotGraph,
     ranked: &[Scored],
     dir: &std::path::Path,
     line: usize,
@@ -879,10 +1014,20 @@ fn debug_picture(
         kind.describe().replace([' ', ':'], "_")
     );
     let _ = img.save(dir.join(name));
-    let text: Vec<String> = ranked
+    let lengths: Vec<String> = observed
+        .segments
         .iter()
-        .take(60)
-        .map(|s| {
+        .map(|s| format!("{}:{:.0}", s.index, s.length() * 100.0))
+        .collect();
+    let header = format!(
+        "observed {} | segments (cm) {} | smallest loop {:.0} cm, roundness {:.2}",
+        observed.gauss_code(),
+        lengths.join(" "),
+        smallest_loop(observed) * 100.0,
+        loop_roundness(observed)
+    );
+    let text: Vec<String> = std::iter::once(header)
+        .chain(ranked.iter().take(60).map(|s| {
             let stats = s.prediction.as_ref().map(|p| &p.world.stats);
             let end = s
                 .prediction
@@ -893,7 +1038,7 @@ fn debug_picture(
             let to_mm =
                 |t: crate::geometry::P2| ((t.x * 1e3).round() / 1e3, (t.y * 1e3).round() / 1e3);
             format!(
-                "{:?} {:?} {} | slips {} jams {} | tip {:?} goal {:?}",
+                "{:?} {:?} {} | slips {} jams {} | tip {:?} goal {:?}{}{}",
                 s.score,
                 s.prediction.as_ref().and_then(|p| p.gauss_code()),
                 s.candidate.choice,
@@ -901,8 +1046,11 @@ fn debug_picture(
                 stats.map_or(0, |t| t.jams),
                 end.map(to_mm),
                 goal.map(to_mm),
+                s.rejected.map_or(String::new(), |r| format!(" | {r}")),
+                s.ahead
+                    .map_or(String::new(), |(n, of)| format!(" | next phase {n}/{of}")),
             )
-        })
+        }))
         .collect();
     let _ = std::fs::write(dir.join(format!("{n:03}-ranked.txt")), text.join("\n"));
 }
@@ -1037,19 +1185,45 @@ fn undo_attempt(
 /// The run's statements as phases, with what each needs of the rope it leaves; preparation
 /// first where asked.
 pub(super) fn statement_plans(compiled: &Compiled, prepare: bool) -> Vec<StatementPlan> {
-    let phases_of = |st: &crate::lang::segment_compile::StatementIntent| match st.action {
-        IntentAction::Cross {
-            layer,
-            from,
-            target,
-            ..
-        } => cross_phases(layer, from, target, st.tail_after),
-        IntentAction::Extend { amount, curving } => vec![PhaseKind::Extend { amount, curving }],
+    // The segment each statement's next crosses, numbered as the rope is after it.
+    let next_targets: Vec<Option<usize>> = (0..compiled.statements.len())
+        .map(|k| {
+            compiled.statements.get(k + 1).map(|n| match n.action {
+                IntentAction::Cross { target, .. } => target,
+                IntentAction::Extend { .. } => n.segments_before.saturating_sub(1),
+            })
+        })
+        .collect();
+    let toward = |k: usize| match compiled.statements.get(k + 1).map(|n| &n.action) {
+        Some(IntentAction::Cross { target, .. }) => Some(*target),
+        _ => None,
     };
-    let first_phases: Vec<PhaseKind> = compiled
+    let phases_of = |k: usize| {
+        let st = &compiled.statements[k];
+        match st.action {
+            IntentAction::Cross {
+                layer,
+                from,
+                target,
+                ..
+            } => cross_phases(layer, from, target, st.tail_after, toward(k)),
+            IntentAction::Extend { amount, curving } => {
+                vec![PhaseKind::Extend { amount, curving }]
+            }
+        }
+    };
+    let first_phases: Vec<PhaseKind> = (0..compiled.statements.len())
+        .filter_map(|k| phases_of(k).first().copied())
+        .collect();
+    let first_codes: Vec<String> = compiled
         .statements
         .iter()
-        .filter_map(|st| phases_of(st).first().copied())
+        .zip(&first_phases)
+        .map(|(st, k)| {
+            phase_codes(k, &st.gauss_before, &st.gauss_after)
+                .1
+                .to_string()
+        })
         .collect();
     let mut plan: Vec<StatementPlan> = Vec::new();
     if prepare {
@@ -1062,16 +1236,15 @@ pub(super) fn statement_plans(compiled: &Compiled, prepare: bool) -> Vec<Stateme
                 tail: 1.0,
                 next_target: None,
                 next_phase: first_phases.first().copied(),
+                next_code: first_codes.first().cloned(),
+                after: String::new(),
             },
             phases: vec![PhaseKind::Prepare],
         });
     }
     for (k, st) in compiled.statements.iter().enumerate() {
-        let next_target = compiled.statements.get(k + 1).map(|n| match n.action {
-            IntentAction::Cross { target, .. } => target,
-            IntentAction::Extend { .. } => n.segments_before.saturating_sub(1),
-        });
-        let phases = phases_of(st);
+        let next_target = next_targets[k];
+        let phases = phases_of(k);
         plan.push(StatementPlan {
             line: st.line,
             text: st.text.clone(),
@@ -1081,6 +1254,8 @@ pub(super) fn statement_plans(compiled: &Compiled, prepare: bool) -> Vec<Stateme
                 tail: st.tail_after,
                 next_target,
                 next_phase: first_phases.get(k + 1).copied(),
+                next_code: first_codes.get(k + 1).cloned(),
+                after: st.gauss_after.clone(),
             },
             phases,
         });
@@ -1170,7 +1345,14 @@ fn run_statement(
                 let total = ranked.len();
                 let ok = ranked.iter().filter(|s| s.score.is_some()).count();
                 if let Some(dir) = std::env::var_os("KNOTWORK_TIE_DEBUG") {
-                    debug_picture(cell, &ranked, std::path::Path::new(&dir), line, kind);
+                    debug_picture(
+                        cell,
+                        &observed,
+                        &ranked,
+                        std::path::Path::new(&dir),
+                        line,
+                        kind,
+                    );
                 }
                 // Skip the ones already tried (by their choice words) on this rope.
                 let histogram = predicted_histogram(&ranked);
@@ -1431,9 +1613,11 @@ mod tests {
         // Needing less tail than lies there: no lengthening; needing twice as much: one.
         let enough = PhaseKind::Lengthen {
             fraction: 0.5 * tail / total,
+            toward: None,
         };
         let short = PhaseKind::Lengthen {
             fraction: 2.0 * tail / total,
+            toward: None,
         };
         assert!(phase_not_needed(&enough, &g, &code));
         assert!(!phase_not_needed(&short, &g, &code));
@@ -1473,6 +1657,23 @@ mod tests {
             Some(true)
         );
         assert_eq!(plan[4].needs.next_phase, None);
+        // What the phase after each is judged by: preparation by the first crossing made;
+        // statement 1 by the approach under the standing part (which leaves the code as it
+        // is); statement 2 by the crossing over the loop; the last by nothing.
+        assert_eq!(plan[0].needs.next_code.as_deref(), Some("U1+ O1+"));
+        assert_eq!(plan[1].needs.next_code.as_deref(), Some("U1+ O1+"));
+        assert_eq!(
+            plan[2].needs.next_code.as_deref(),
+            Some(compiled.statements[2].gauss_after.as_str())
+        );
+        assert_eq!(plan[4].needs.next_code, None);
+        // A cross under's approach is judged by its lift, which gives the statement's code.
+        let approach = plan[2].phases[0];
+        assert!(matches!(approach, PhaseKind::UnderApproach { .. }));
+        let (lift, code) = follow_with_code(&approach, &plan[2].needs).unwrap();
+        assert!(matches!(lift, PhaseKind::UnderLift { .. }));
+        assert_eq!(code, compiled.statements[1].gauss_after);
+        assert_eq!(code, "O1+ U2+ O2+ U1+");
     }
 
     #[test]

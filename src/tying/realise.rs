@@ -47,8 +47,12 @@ pub enum PhaseKind {
     UnderPull { from: Side, target: usize },
     /// Draw the end on, out of the crossing it just made, until the rope beyond that crossing
     /// is `fraction` of the rope (what the statements still to come need): the loop behind
-    /// the crossing shrinks as its rope is drawn through.
-    Lengthen { fraction: f64 },
+    /// the crossing shrinks as its rope is drawn through. `toward` is the segment the next
+    /// statement crosses, if one does: the end is also tried drawn round to point at it.
+    Lengthen {
+        fraction: f64,
+        toward: Option<usize>,
+    },
     /// Lengthen and shape the last segment.
     Extend {
         amount: Amount,
@@ -81,7 +85,13 @@ impl PhaseKind {
 
 /// The phases of a cross statement; `tail` is the fraction of the rope the statements still to
 /// come need beyond the end's new crossing.
-pub fn cross_phases(layer: Layer, from: Side, target: usize, tail: f64) -> Vec<PhaseKind> {
+pub fn cross_phases(
+    layer: Layer,
+    from: Side,
+    target: usize,
+    tail: f64,
+    toward: Option<usize>,
+) -> Vec<PhaseKind> {
     let mut v = match layer {
         Layer::Over => vec![PhaseKind::CrossOver { from, target }],
         Layer::Under => vec![
@@ -90,7 +100,10 @@ pub fn cross_phases(layer: Layer, from: Side, target: usize, tail: f64) -> Vec<P
             PhaseKind::UnderPull { from, target },
         ],
     };
-    v.push(PhaseKind::Lengthen { fraction: tail });
+    v.push(PhaseKind::Lengthen {
+        fraction: tail,
+        toward,
+    });
     v
 }
 
@@ -107,7 +120,7 @@ pub fn tail_and_need(graph: &KnotGraph, fraction: f64) -> (f64, f64) {
 /// The most the end is drawn on in one lengthening (m).
 pub const MAX_LENGTHEN_M: f64 = 0.12;
 
-fn lengthen(graph: &KnotGraph, fraction: f64) -> Vec<Candidate> {
+fn lengthen(graph: &KnotGraph, fraction: f64, toward: Option<usize>) -> Vec<Candidate> {
     let mut out = Vec::new();
     let (tail, need) = tail_and_need(graph, fraction);
     let short = need - tail;
@@ -122,14 +135,18 @@ fn lengthen(graph: &KnotGraph, fraction: f64) -> Vec<Candidate> {
     let Some(dir) = (tip - from).try_normalize(1e-6) else {
         return out;
     };
+    // Every centimetre drawn on comes out of the loops behind the crossing: a long draw pulls
+    // a loop small enough to flip out (seen drawing 20-25 cm through one).
+    let mut pulls: Vec<f64> = [0.6, 1.0, 1.3]
+        .iter()
+        .map(|a| (short * a).clamp(0.02, MAX_LENGTHEN_M))
+        .collect();
+    pulls.dedup_by(|a, b| (*a - *b).abs() < 0.005);
     for back in [0.02, 0.035, 0.06] {
         let Some(g) = grasp_end(graph, back) else {
             continue;
         };
-        for amount in [0.6, 1.0, 1.3] {
-            // Every centimetre drawn on comes out of the loops behind the crossing: a long
-            // draw pulls a loop small enough to flip out (seen drawing 20-25 cm through one).
-            let pull = (short * amount).clamp(0.02, MAX_LENGTHEN_M);
+        for &pull in &pulls {
             for turn in [0.0f64, 0.35, -0.35] {
                 let d = unit(heading(&dir) + turn);
                 let goal = tip + d * pull;
@@ -149,6 +166,40 @@ fn lengthen(graph: &KnotGraph, fraction: f64) -> Vec<Candidate> {
                         tip_goal: Some(goal),
                         carry_height: None,
                     });
+                }
+            }
+            // Drawn round to point at the segment the next statement crosses, from the
+            // crossing it leaves: an end left pointing away from it must later be swung
+            // round, dragging what lies by its crossing (seen pulling the figure eight's
+            // loop out when the end was carried back over it).
+            let Some(seg) = toward else { continue };
+            for p in [0.25, 0.5, 0.75] {
+                let Some(aim) = on_segment(graph, seg, p) else {
+                    continue;
+                };
+                let Some(a) = (aim.point - from).try_normalize(1e-6) else {
+                    continue;
+                };
+                // Short of the segment, with the rope between curving gently.
+                let reach = (0.7 * (tail + pull)).min(0.75 * (aim.point - from).norm());
+                let goal = from + a * reach;
+                let dest = goal - a * back;
+                if !in_view(&dest) || (goal - tip).norm() < 0.03 {
+                    continue;
+                }
+                for exc in [0.0, 0.3, -0.3] {
+                    if let Some(cmds) = moves_through(graph, &g, &[(dest, heading(&a), exc)]) {
+                        out.push(Candidate {
+                            commands: cmds,
+                            choice: format!(
+                                "draw the end round toward {p:.2} of segment {seg}, {:.0} cm from its crossing, held {:.0} cm back, swing {exc:+.1}",
+                                reach * 100.0,
+                                back * 100.0
+                            ),
+                            tip_goal: Some(goal),
+                            carry_height: None,
+                        });
+                    }
                 }
             }
         }
@@ -360,9 +411,28 @@ pub fn candidates(kind: &PhaseKind, graph: &KnotGraph) -> Vec<Candidate> {
             })
             .collect();
         out.extend(high);
+        // A short end carried high lifts most of what lies beyond its crossing off the table
+        // and draws it through the crossings behind (seen pulling the figure eight's loop
+        // out); carried low, the rope hangs from the hand to the table near its crossing.
+        let tail = graph.segments.last().map_or(0.0, |s| s.length());
+        if !graph.crossings.is_empty() && tail < SHORT_END_M {
+            let low: Vec<Candidate> = out
+                .iter()
+                .filter(|c| c.carry_height.is_none())
+                .map(|c| Candidate {
+                    carry_height: Some(LOW_CARRY_M),
+                    choice: format!("{}, carried at {:.0} cm", c.choice, LOW_CARRY_M * 100.0),
+                    ..c.clone()
+                })
+                .collect();
+            out.extend(low);
+        }
     }
     out
 }
+
+/// An end shorter than this beyond its last crossing is also tried carried low (m).
+pub const SHORT_END_M: f64 = 0.35;
 
 /// How far a grasp keeps from any other strand (m): the open fingers reach 2 cm either side
 /// of the rope and the finger is 2.5 cm wide, so a grasp nearer a crossing than this may take
@@ -397,7 +467,7 @@ fn base_candidates(kind: &PhaseKind, graph: &KnotGraph) -> Vec<Candidate> {
         PhaseKind::UnderApproach { from, target } => approach(graph, from, target),
         PhaseKind::UnderLift { from, target } => lift(graph, from, target),
         PhaseKind::UnderPull { .. } => pull(graph),
-        PhaseKind::Lengthen { fraction } => lengthen(graph, fraction),
+        PhaseKind::Lengthen { fraction, toward } => lengthen(graph, fraction, toward),
         PhaseKind::Extend { amount, curving } => extend(graph, amount, curving),
     }
 }
