@@ -322,8 +322,8 @@ fn score(
     if g.gauss_code() != target {
         return Err("not the intended code");
     }
-    if !stays_in_view(g) {
-        return Err("rope off the table or out of view");
+    if let Some(why) = leaves_view(g) {
+        return Err(why);
     }
     // An approach is done only with the end beside the segment, as it is judged when run.
     if let PhaseKind::UnderApproach {
@@ -357,6 +357,17 @@ fn score(
             3.0
         };
         s -= weight * (miss - 0.02).max(0.0);
+    }
+    // The crossing the lift will make there closes a loop of all the rope from it to the end:
+    // the nearer the free end along the rope it is made, the less rope that loop takes from
+    // the statements still to come (seen making the figure eight's lower lobe 36 cm of a
+    // 1 m rope, and leaving 11 cm for its last two statements).
+    if let PhaseKind::UnderApproach {
+        target: segment, ..
+    } = *kind
+        && let Some(enclosed) = rope_to_come_beyond(g, segment)
+    {
+        s -= ENCLOSED_WEIGHT * enclosed;
     }
     // An end laid beside a segment to be lifted over it is better well away from crossings:
     // lifting the segment there drags the crossing with it.
@@ -467,14 +478,40 @@ fn score(
 /// Whether the predicted rope lies on the table in the camera's view (but for the few
 /// centimetres by the clamp, which runs off the table there): a rope carried off the table's
 /// edge falls off it, and one out of view cannot be seen or worked.
+#[cfg(test)]
 fn stays_in_view(g: &KnotGraph) -> bool {
-    g.centerline
+    leaves_view(g).is_none()
+}
+
+/// How the predicted rope leaves the table or the view, if it does (see [`stays_in_view`]).
+fn leaves_view(g: &KnotGraph) -> Option<&'static str> {
+    for (p, _) in g
+        .centerline
         .points()
         .iter()
         .zip(g.centerline.cumulative())
         .filter(|(_, s)| **s > 0.08)
-        .all(|(p, _)| p.z > -0.005 && p.x.abs() <= 0.43 && p.y.abs() <= 0.32)
+    {
+        if p.z <= -0.005 {
+            return Some("rope below the table top (off its edge)");
+        }
+        if p.x.abs() > 0.43 || p.y.abs() > 0.32 {
+            return Some("rope out of view");
+        }
+    }
+    None
 }
+
+/// The rope from the point of `segment` nearest the free end's tip to the free end (m): what a
+/// crossing made there will take into its loop, with the tail beyond it.
+fn rope_to_come_beyond(g: &KnotGraph, segment: usize) -> Option<f64> {
+    let seg = g.segments.get(segment)?;
+    let p = super::realise::nearest_proportion(g, segment, &tip(g))?;
+    Some(g.centerline.length() - (seg.start_arc_length + p * seg.length()))
+}
+
+/// What each metre of rope a cross under's coming crossing will enclose costs an approach.
+const ENCLOSED_WEIGHT: f64 = 3.0;
 
 /// The smallest a loop is let be pulled by drawing the end on (m of rope round it).
 const MIN_LOOP_M: f64 = 0.2;
@@ -773,6 +810,14 @@ fn look_ahead(
     scored: &mut [Scored],
     threads: usize,
 ) {
+    // Only where the following phase starts from this one's rope: a crossing phase is followed
+    // by a pull or a lengthening, which change what the next statement starts from.
+    if !matches!(
+        kind,
+        PhaseKind::Prepare | PhaseKind::UnderApproach { .. } | PhaseKind::Lengthen { .. }
+    ) {
+        return;
+    }
     let Some((next, code)) = follow_with_code(kind, needs) else {
         return;
     };
@@ -1027,7 +1072,7 @@ fn debug_picture(
         loop_roundness(observed)
     );
     let text: Vec<String> = std::iter::once(header)
-        .chain(ranked.iter().take(60).map(|s| {
+        .chain(ranked.iter().map(|s| {
             let stats = s.prediction.as_ref().map(|p| &p.world.stats);
             let end = s
                 .prediction
@@ -1340,7 +1385,13 @@ fn run_statement(
                     Ok(r) => r,
                     // The end is under already; pulling on is only for margin.
                     Err(_) if optional => break,
-                    Err(why) => return Err(TieFailure::NoRealisation { why }),
+                    Err(why) => {
+                        if let Some(dir) = std::env::var_os("KNOTWORK_TIE_DEBUG") {
+                            let dir = std::path::Path::new(&dir);
+                            debug_picture(cell, &observed, &[], dir, line, kind);
+                        }
+                        return Err(TieFailure::NoRealisation { why });
+                    }
                 };
                 let total = ranked.len();
                 let ok = ranked.iter().filter(|s| s.score.is_some()).count();
@@ -1552,6 +1603,75 @@ mod tests {
             })
             .collect();
         KnotGraph::from_centerline(&pts).unwrap()
+    }
+
+    #[test]
+    fn an_end_laid_nearer_the_free_end_along_the_segment_encloses_less_rope() {
+        use crate::geometry::P3;
+        // A standing part along +x, then the end turned back above it: its tip lies 3 cm
+        // beside the standing part, over a point `at` along it.
+        let laid = |at: f64| {
+            let mut pts: Vec<P3> = (0..=120)
+                .map(|i| P3::new(-0.4 + 0.005 * i as f64, 0.0, 0.003))
+                .collect();
+            pts.extend((1..20).map(|k| {
+                let a = -std::f64::consts::FRAC_PI_2 + std::f64::consts::PI * k as f64 / 20.0;
+                P3::new(0.2 + 0.015 * a.cos(), 0.015 + 0.015 * a.sin(), 0.003)
+            }));
+            let back = ((0.2 - at) / 0.005) as usize;
+            pts.extend((0..=back).map(|i| P3::new(0.2 - 0.005 * i as f64, 0.03, 0.003)));
+            KnotGraph::from_centerline(&pts).unwrap()
+        };
+        let near = laid(0.1);
+        let far = laid(-0.2);
+        assert!(near.crossings.is_empty() && far.crossings.is_empty());
+        let a = rope_to_come_beyond(&near, 0).unwrap();
+        let b = rope_to_come_beyond(&far, 0).unwrap();
+        // Beside x = 0.1 the crossing would close 10 cm of standing part, the 4.7 cm bend and
+        // the 10 cm back: about 25 cm; beside x = -0.2, 30 cm more each way.
+        assert!((a - 0.247).abs() < 0.02, "{a}");
+        assert!((b - a - 0.6).abs() < 0.03, "{a} {b}");
+    }
+
+    #[test]
+    fn a_lengthening_also_draws_the_end_round_toward_the_next_statements_segment() {
+        let g = looped(0.2);
+        assert_eq!(g.crossings.len(), 1);
+        let last = g.segments.len() - 1;
+        let crossing = top(&g.segments[last].contour.points()[0]);
+        let plain = candidates(
+            &PhaseKind::Lengthen {
+                fraction: 0.9,
+                toward: None,
+            },
+            &g,
+        );
+        let aimed = candidates(
+            &PhaseKind::Lengthen {
+                fraction: 0.9,
+                toward: Some(1),
+            },
+            &g,
+        );
+        assert!(!plain.is_empty());
+        assert!(plain.iter().all(|c| !c.choice.contains("toward")));
+        let round: Vec<_> = aimed
+            .iter()
+            .filter(|c| c.choice.contains("round toward"))
+            .collect();
+        assert!(round.len() >= 3, "{}", round.len());
+        // Each such end is laid on a line from the crossing to a point of the loop.
+        let loop_pts: Vec<_> = g.segments[1].contour.points().iter().map(top).collect();
+        for c in round {
+            let goal = c.tip_goal.unwrap();
+            let d = (goal - crossing).normalize();
+            let best = loop_pts
+                .iter()
+                .filter_map(|q| (q - crossing).try_normalize(1e-6))
+                .map(|e| d.dot(&e))
+                .fold(-1.0f64, f64::max);
+            assert!(best > 0.999, "{}: {best}", c.choice);
+        }
     }
 
     #[test]

@@ -705,7 +705,7 @@ pub fn end_beside(graph: &KnotGraph, from: Side, target: usize) -> Option<f64> {
 /// The point of segment `target` nearest `q`, as a proportion. Where the segment is the last
 /// one (the end crosses its own rope), only the part of it a quarter metre or more short of
 /// the tip counts: the rest is the end itself.
-fn nearest_proportion(graph: &KnotGraph, target: usize, q: &P2) -> Option<f64> {
+pub fn nearest_proportion(graph: &KnotGraph, target: usize, q: &P2) -> Option<f64> {
     let seg = graph.segments.get(target)?;
     let pts = seg.contour.points();
     let cum = seg.contour.cumulative();
