@@ -48,6 +48,9 @@ pub struct SimulatedOptions {
     /// The reality gap: the physical world drawn around the preset and the nominal camera
     /// (None: the world is exactly the preset and the camera exactly the nominal one).
     pub gap: Option<crate::sim::PhysicalDraw>,
+    /// The rope's length (m) instead of its preset's, with the preset's mass per metre (None:
+    /// the preset's). The cell's description carries it: the operator knows the rope bought.
+    pub rope_length: Option<f64>,
 }
 
 /// The simulated cell's truth, for judging a trial: the only handle on the simulated rope that
@@ -96,6 +99,7 @@ impl Default for SimulatedOptions {
             baud: crate::robot::port::DEFAULT_BAUD,
             start: None,
             gap: None,
+            rope_length: None,
         }
     }
 }
@@ -174,7 +178,10 @@ impl ArmWorkcell {
     pub fn connect_simulated_judged(
         o: &SimulatedOptions,
     ) -> Result<(ArmWorkcell, TruthJudge), CellError> {
-        let nominal = RopeSpec::preset(&o.rope).map_err(cell_err)?;
+        let mut nominal = RopeSpec::preset(&o.rope).map_err(cell_err)?;
+        if let Some(length) = o.rope_length {
+            nominal = nominal.with_length(length).map_err(cell_err)?;
+        }
         let spec = match &o.gap {
             Some(g) => g.apply_to(&nominal),
             None => nominal.clone(),

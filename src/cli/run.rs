@@ -23,6 +23,10 @@ pub struct RunArgs {
     /// Rope preset of the simulated cell (nylon-6mm, nylon-12mm, …).
     #[arg(long, default_value = "nylon-6mm")]
     pub rope: String,
+    /// The simulated rope's length in metres instead of the preset's 1 m (the same mass per
+    /// metre).
+    #[arg(long, conflicts_with = "port")]
+    pub length: Option<f64>,
     /// Lay the simulated rope along this rope file's centreline instead of a random start.
     #[arg(long, conflicts_with = "port")]
     pub start: Option<PathBuf>,
@@ -166,6 +170,7 @@ pub fn run(a: RunArgs) -> Result<(), CliError> {
                 gap: a
                     .reality_gap
                     .then(|| crate::sim::PhysicalDraw::draw(a.seed)),
+                rope_length: a.length,
                 ..SimulatedOptions::default()
             })
         }

@@ -27,6 +27,10 @@ pub struct TrialsArgs {
     /// Rope presets, comma-separated (default: the paper's two nylon ropes).
     #[arg(long, value_delimiter = ',', default_value = "nylon-6mm,nylon-12mm")]
     pub ropes: Vec<String>,
+    /// The rope's length in metres instead of the preset's 1 m (the same rope, the same mass
+    /// per metre); the planner is told it, as an operator knows the rope bought.
+    #[arg(long)]
+    pub length: Option<f64>,
     /// Lay the rope along this rope file's centreline instead of a random start (every seed
     /// then differs only in its physical draw).
     #[arg(long)]
@@ -84,7 +88,12 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
         })?,
     };
     for r in &a.ropes {
-        crate::sim::RopeSpec::preset(r).map_err(|e| CliError::rejected(e.to_string()))?;
+        let spec =
+            crate::sim::RopeSpec::preset(r).map_err(|e| CliError::rejected(e.to_string()))?;
+        if let Some(l) = a.length {
+            spec.with_length(l)
+                .map_err(|e| CliError::rejected(format!("--length: {e}")))?;
+        }
     }
     let start = super::run::load_start(a.start.as_deref())?;
     let mut tallies: BTreeMap<String, Tally> = BTreeMap::new();
@@ -100,6 +109,7 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
                 rope: rope.clone(),
                 start: start.clone(),
                 gap: gap.clone(),
+                rope_length: a.length,
                 ..SimulatedOptions::default()
             })
             .map_err(|e| CliError::io(e.to_string()))?;
@@ -178,6 +188,7 @@ pub fn run(a: TrialsArgs) -> Result<(), CliError> {
             "program": a.program.display().to_string(), "expect": expect,
             "closed_loop": matches!(loaded, Loaded::Segment(_)) && !a.open_loop,
             "reality_gap": !a.no_gap,
+            "rope_length_m": a.length,
             "trials": rows, "summary": summary,
         }));
     } else {

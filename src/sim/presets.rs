@@ -40,6 +40,11 @@ pub struct RopeSpec {
     pub colour: [u8; 3],
 }
 
+/// The shortest rope `with_length` cuts (m).
+pub const MIN_LENGTH_M: f64 = 0.2;
+/// The longest (m): more would lie in coils over the whole table.
+pub const MAX_LENGTH_M: f64 = 2.0;
+
 /// Names of the built-in presets, in the order `knotwork render --help` lists them.
 pub const PRESET_NAMES: [&str; 5] = ["nylon-6mm", "nylon-12mm", "stiff-8mm", "soft-5mm", "bench"];
 
@@ -79,6 +84,23 @@ impl RopeSpec {
     }
 
     /// Checks that every quantity is finite and positive where it must be.
+    /// The same rope cut to `length` (m): the same mass per metre, so the same rope, only more
+    /// or less of it. Refused where the length is not a rope this cell can lay out.
+    pub fn with_length(&self, length: f64) -> Result<RopeSpec, SimError> {
+        if !(length.is_finite() && (MIN_LENGTH_M..=MAX_LENGTH_M).contains(&length)) {
+            return Err(SimError::InvalidSpec(format!(
+                "a rope length of {length} m: give one from {MIN_LENGTH_M} to {MAX_LENGTH_M} m (the table in view is 0.88 m across)"
+            )));
+        }
+        let spec = RopeSpec {
+            length,
+            mass: self.mass * length / self.length,
+            ..self.clone()
+        };
+        spec.validate()?;
+        Ok(spec)
+    }
+
     pub fn validate(&self) -> Result<(), SimError> {
         let positive = [
             ("length", self.length),
@@ -142,6 +164,20 @@ mod tests {
         assert!(stiff.bending_stiffness >= 50.0 * quarter.bending_stiffness);
         assert!(soft.bending_stiffness * 20.0 <= quarter.bending_stiffness);
         assert_eq!(RopeSpec::preset("bench").unwrap().default_segments(), 100);
+    }
+
+    #[test]
+    fn a_rope_cut_longer_keeps_its_mass_per_metre_and_a_bad_length_is_refused() {
+        let six = RopeSpec::preset("nylon-6mm").unwrap();
+        let long = six.with_length(1.3).unwrap();
+        assert_eq!(long.length, 1.3);
+        assert!((long.mass / long.length - six.mass / six.length).abs() < 1e-12);
+        assert_eq!(long.diameter, six.diameter);
+        assert_eq!(long.bending_stiffness, six.bending_stiffness);
+        for bad in [0.0, -1.0, 0.1, 2.5, f64::NAN, f64::INFINITY] {
+            let e = six.with_length(bad).unwrap_err().to_string();
+            assert!(e.contains("give one from 0.2 to 2 m"), "{bad}: {e}");
+        }
     }
 
     #[test]

@@ -193,8 +193,10 @@ pub(super) struct Scored {
     pub ahead: Option<(usize, usize)>,
 }
 
-/// A cross under's end lying at least this far past its new crossing needs no pull (m).
-const PULL_UNLESS_M: f64 = 0.04;
+/// A cross under's end lying at least this far past its new crossing needs no pull (m): a
+/// shorter end cannot be taken again clear of the strand it just passed under (a 6 cm end,
+/// seen after the figure eight's second statement, left no grasp for drawing it on).
+const PULL_UNLESS_M: f64 = 0.08;
 
 /// The end is drawn on only where the rope beyond its crossing is short of this part of what
 /// the statements still to come need.
@@ -1239,8 +1241,16 @@ pub(super) fn statement_plans(compiled: &Compiled, prepare: bool) -> Vec<Stateme
             })
         })
         .collect();
+    // Only toward a segment the end is next carried over: drawn round toward one it is to
+    // pass under (the standing part, after the figure eight's first statement) it swings
+    // back across its own loop and pulls it out (4 of 4 tries on nylon-12mm, seeds 1003 and
+    // 1004); the approach lays it beside that segment anyway.
     let toward = |k: usize| match compiled.statements.get(k + 1).map(|n| &n.action) {
-        Some(IntentAction::Cross { target, .. }) => Some(*target),
+        Some(IntentAction::Cross {
+            target,
+            layer: crate::lang::segment::Layer::Over,
+            ..
+        }) => Some(*target),
         _ => None,
     };
     let phases_of = |k: usize| {
@@ -1383,12 +1393,14 @@ fn run_statement(
                     options.threads,
                 ) {
                     Ok(r) => r,
-                    // The end is under already; pulling on is only for margin.
-                    Err(_) if optional => break,
                     Err(why) => {
                         if let Some(dir) = std::env::var_os("KNOTWORK_TIE_DEBUG") {
                             let dir = std::path::Path::new(&dir);
                             debug_picture(cell, &observed, &[], dir, line, kind);
+                        }
+                        // The end is under already; pulling on is only for margin.
+                        if optional {
+                            break;
                         }
                         return Err(TieFailure::NoRealisation { why });
                     }
@@ -1794,6 +1806,17 @@ mod tests {
         assert!(matches!(lift, PhaseKind::UnderLift { .. }));
         assert_eq!(code, compiled.statements[1].gauss_after);
         assert_eq!(code, "O1+ U2+ O2+ U1+");
+        // The end is drawn round toward the loop it is next carried over, never toward the
+        // standing part it is next to pass under.
+        let lengthen_of = |st: &StatementPlan| {
+            st.phases.iter().find_map(|p| match p {
+                PhaseKind::Lengthen { toward, .. } => Some(*toward),
+                _ => None,
+            })
+        };
+        assert_eq!(lengthen_of(&plan[1]), Some(None));
+        assert_eq!(lengthen_of(&plan[2]), Some(Some(2)));
+        assert_eq!(lengthen_of(&plan[3]), Some(None));
     }
 
     #[test]

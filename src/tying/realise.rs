@@ -790,7 +790,9 @@ fn pull(graph: &KnotGraph) -> Vec<Candidate> {
         return out;
     };
     let h = g_tip.heading;
-    for back in [0.02, 0.035] {
+    // Held as near the tip as the fingers allow, too: an end just past the strand it passed
+    // under has no other grasp clear of that strand.
+    for back in [0.012, 0.02, 0.035] {
         let Some(g) = grasp_end(graph, back) else {
             continue;
         };
