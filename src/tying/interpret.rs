@@ -687,11 +687,7 @@ fn rank_these(
             .flat_map(|h| h.join().unwrap_or_default())
             .collect()
     });
-    scored.sort_by(|a, b| {
-        b.score
-            .unwrap_or(f64::NEG_INFINITY)
-            .total_cmp(&a.score.unwrap_or(f64::NEG_INFINITY))
-    });
+    sort_best_first(&mut scored);
     // The best few must leave a rope the next phase can be planned on (within reach and the
     // wrist's range): a crossing made where the arm cannot work at it next is a dead end.
     if let Some(next) = follow_phase(kind, needs) {
@@ -776,11 +772,7 @@ fn rank_these(
                 *s -= 1.0;
             }
         }
-        scored[..checked].sort_by(|a, b| {
-            b.score
-                .unwrap_or(f64::NEG_INFINITY)
-                .total_cmp(&a.score.unwrap_or(f64::NEG_INFINITY))
-        });
+        sort_best_first(&mut scored[..checked]);
     }
     Ok(scored)
 }
