@@ -645,47 +645,23 @@ fn rank_these(
             kind.describe()
         ));
     }
-    let threads = threads.max(1).min(cands.len());
-    let chunk = cands.len().div_ceil(threads);
-    let mut scored: Vec<Scored> = std::thread::scope(|sc| {
-        let handles: Vec<_> = cands
-            .chunks(chunk)
-            .map(|part| {
-                let belief = &belief;
-                sc.spawn(move || {
-                    part.iter()
-                        .map(|c| {
-                            let r = predict(
-                                &with_carry(model, c),
-                                belief,
-                                observed,
-                                state,
-                                &c.commands,
-                            );
-                            let (p, unplannable) = match r {
-                                Ok(p) => (Some(p), None),
-                                Err(e) => (None, Some(e.to_string())),
-                            };
-                            let judged = p
-                                .as_ref()
-                                .map(|p| score(kind, target, needs, observed, c, p));
-                            Scored {
-                                candidate: c.clone(),
-                                prediction: p,
-                                unplannable,
-                                score: judged.and_then(|j| j.ok()),
-                                rejected: judged.and_then(|j| j.err()),
-                                ahead: None,
-                            }
-                        })
-                        .collect::<Vec<_>>()
-                })
-            })
-            .collect();
-        handles
-            .into_iter()
-            .flat_map(|h| h.join().unwrap_or_default())
-            .collect()
+    let mut scored: Vec<Scored> = par_map(&cands, threads, |c| {
+        let r = predict(&with_carry(model, c), &belief, observed, state, &c.commands);
+        let (p, unplannable) = match r {
+            Ok(p) => (Some(p), None),
+            Err(e) => (None, Some(e.to_string())),
+        };
+        let judged = p
+            .as_ref()
+            .map(|p| score(kind, target, needs, observed, c, p));
+        Scored {
+            candidate: c.clone(),
+            prediction: p,
+            unplannable,
+            score: judged.and_then(|j| j.ok()),
+            rejected: judged.and_then(|j| j.err()),
+            ahead: None,
+        }
     });
     sort_best_first(&mut scored);
     // The best few must leave a rope the next phase can be planned on (within reach and the
@@ -738,34 +714,14 @@ fn rank_these(
         let jobs: Vec<(usize, usize)> = (0..checked)
             .flat_map(|i| (0..variants.len()).map(move |v| (i, v)))
             .collect();
-        let chunk = jobs.len().div_ceil(threads.max(1)).max(1);
-        let fails: Vec<(usize, bool)> = std::thread::scope(|sc| {
-            let handles: Vec<_> = jobs
-                .chunks(chunk)
-                .map(|part| {
-                    let (scored, variants) = (&scored, &variants);
-                    sc.spawn(move || {
-                        part.iter()
-                            .map(|&(i, v)| {
-                                let (m, b) = &variants[v];
-                                let c = &scored[i].candidate;
-                                let ok =
-                                    predict(&with_carry(m, c), b, observed, state, &c.commands)
-                                        .ok()
-                                        .and_then(|p| {
-                                            score(kind, target, needs, observed, c, &p).ok()
-                                        })
-                                        .is_some();
-                                (i, !ok)
-                            })
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .flat_map(|h| h.join().unwrap_or_default())
-                .collect()
+        let fails: Vec<(usize, bool)> = par_map(&jobs, threads, |&(i, v)| {
+            let (m, b) = &variants[v];
+            let c = &scored[i].candidate;
+            let ok = predict(&with_carry(m, c), b, observed, state, &c.commands)
+                .ok()
+                .and_then(|p| score(kind, target, needs, observed, c, &p).ok())
+                .is_some();
+            (i, !ok)
         });
         for (i, failed) in fails {
             if failed && let Some(s) = scored[i].score.as_mut() {
@@ -834,23 +790,8 @@ fn look_ahead(
             let stride = all.len().div_ceil(LOOK_AHEAD_SAMPLE).max(1);
             jobs.extend(all.into_iter().step_by(stride).map(|c| (i, c)));
         }
-        let chunk = jobs.len().div_ceil(threads.max(1)).max(1);
-        let results: Vec<(usize, bool)> = std::thread::scope(|sc| {
-            let handles: Vec<_> = jobs
-                .chunks(chunk)
-                .map(|part| {
-                    let (scored, next, code) = (&*scored, &next, &code);
-                    sc.spawn(move || {
-                        part.iter()
-                            .map(|(i, c)| (*i, works_after(model, &scored[*i], next, code, c)))
-                            .collect::<Vec<_>>()
-                    })
-                })
-                .collect();
-            handles
-                .into_iter()
-                .flat_map(|h| h.join().unwrap_or_default())
-                .collect()
+        let results: Vec<(usize, bool)> = par_map(&jobs, threads, |(i, c)| {
+            (*i, works_after(model, &scored[*i], &next, &code, c))
         });
         for &i in &top {
             let n = results.iter().filter(|(j, ok)| *j == i && *ok).count();
@@ -893,6 +834,25 @@ fn works_after(
         .ok()
         .and_then(|q| score(next, code, &Needs::default(), g, c, &q).ok())
         .is_some()
+}
+
+/// `f` over `items` on up to `threads` threads, in order (each thread takes a contiguous
+/// chunk). A thread that panicked contributes nothing.
+fn par_map<T: Sync, R: Send>(items: &[T], threads: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let chunk = items.len().div_ceil(threads.max(1)).max(1);
+    std::thread::scope(|sc| {
+        let handles: Vec<_> = items
+            .chunks(chunk)
+            .map(|part| {
+                let f = &f;
+                sc.spawn(move || part.iter().map(f).collect::<Vec<_>>())
+            })
+            .collect();
+        handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap_or_default())
+            .collect()
+    })
 }
 
 /// Sorts scored candidates best first, the unworkable last (stable: ties keep their order).
